@@ -1,0 +1,130 @@
+"""The command line of ``../shared/CONTRACT.md``: ``python -m pendcon_course simulate|diagnose|report``
+(and ``rig-emulator`` for the rig adapter).
+
+Exit status: 0 on success (any diagnosis is a success), 2 for unusable input (one line on stderr:
+``error: FILE[:LINE]: what is wrong``), 1 for an unexpected internal failure (also one line).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+from .dataio import DataError
+
+__all__ = ["main", "build_parser"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse prints the usage first)
+        self.print_usage(sys.stderr)
+        self.exit(2, f"error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m pendcon_course",
+                description="PendCon course: simulate, diagnose and report on the uncertain inverted "
+                            "double pendulum (see ../shared/CONTRACT.md).")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    s = sub.add_parser("simulate", help="drive the model with a data file's t,u columns",
+                       description="Drive the model with the t,u columns of IN (zero-order hold at its "
+                                   "sample_time) from rest at IN's equilibrium; write OUT in the CONTRACT "
+                                   "format (same metadata, columns t,u,phi,delta), noise-free, no "
+                                   "quantisation.")
+    s.add_argument("input", metavar="IN.csv")
+    s.add_argument("-o", "--output", metavar="OUT.csv", required=True)
+    s.add_argument("--model", choices=("nominal", "extended"), default="nominal",
+                   help="nominal: Euler-Lagrange model with friction and actuator (PWM lag, limits); "
+                        "extended: plus the identified high-frequency dynamics (default: nominal)")
+    s.add_argument("--no-limits", action="store_true",
+                   help="remove the voltage/current saturation (an ideal amplifier), nothing else")
+    d = sub.add_parser("diagnose", help="name what the nominal simulation gets wrong, fit the fix",
+                       description="Compare the nominal simulation with every measured file, name what "
+                                   "the simulation gets wrong, fit the model extension for that cause "
+                                   "and report the gain.")
+    d.add_argument("files", nargs="+", metavar="FILE")
+    d.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    r = sub.add_parser("report", help="run the whole course headless on the bundled data",
+                       description="Identification, every controller at its documented default, every "
+                                   "evaluation; writes summary.json, controllers.json, plant.json and the "
+                                   "figures (PNG).")
+    r.add_argument("--out", default="report", metavar="DIR", help="output folder (default: report/)")
+    e = sub.add_parser("rig-emulator", help="serve the simulated rig over the wire protocol (loopback)",
+                       description="Run the simulated rig behind the binary wire protocol of "
+                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only).")
+    e.add_argument("--port", type=int, required=True)
+    e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
+    e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
+    return p
+
+
+def _simulate(args) -> int:
+    from . import dataio
+    from .extension import identified_resonance
+    from .plant import Plant
+    from .simulate import simulate
+
+    rec = dataio.load(args.input)
+    if args.model == "extended":
+        plant = Plant.extended(resonance=identified_resonance()[0])
+    else:
+        plant = Plant.nominal()
+    if args.no_limits:
+        plant = plant.with_(u_max=None)
+    res = simulate(plant, u=rec.u, sample_time=rec.sample_time, equilibrium=rec.equilibrium)
+    out = dataio.Record(dict(rec.meta), {"t": rec.t, "u": rec.u, "phi": res.phi, "delta": res.delta},
+                        args.output)
+    try:
+        dataio.save(args.output, out)
+    except OSError as exc:
+        raise DataError(f"{args.output}: cannot write ({exc.strerror or exc})") from None
+    return 0
+
+
+def _diagnose(args) -> int:
+    from . import dataio
+    from .identification import diagnose
+
+    records = [dataio.load(f) for f in args.files]
+    result = diagnose(records)
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+    else:
+        sys.stdout.write(result.text() + "\n")
+    return 0
+
+
+def _report(args) -> int:
+    from .report import run_report
+
+    paths = run_report(args.out)
+    for pth in paths:
+        print(os.path.relpath(pth))
+    return 0
+
+
+def _rig_emulator(args) -> int:
+    from .rig.emulator import serve
+
+    serve(port=args.port, realtime=args.realtime, seed=args.seed)
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
+               "rig-emulator": _rig_emulator}[args.command]
+    try:
+        return handler(args)
+    except DataError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback
+        print(f"error: internal failure in {args.command}: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1

@@ -1,0 +1,126 @@
+"""Every physical parameter of the course's pendulum, in one typed place.
+
+The paper (``../shared/paper.md``) gives the structure of the model and a few numbers (the PWM time
+constant, the identified high-frequency dynamics, the all-pass time constant, the 6 V disturbance) but
+no masses or lengths. The mechanical values below are a plausible lab-scale set (links of a few tenths
+of a metre, masses of a few hundred grams, an encoder of 8192 counts per revolution, an amplifier that
+saturates at 10 V) *calibrated* so that the paper's qualitative facts hold on this model; see
+``docs/calibration.md`` and ``tests/test_calibration.py``, which checks each fact:
+
+* two real unstable poles +-omega_1, +-omega_2 at up-up, with omega_z1 close to omega_1;
+* pole placement with lambda = 1, gamma = 0.05 is stable on the nominal model and unstable once the
+  identified high-frequency dynamics (IdHFDyn) are added; lambda = 0.5 is stable with them;
+* the 6 V input disturbance is large compared with the 10 V limit.
+
+Each field carries ``metadata={"unit": ..., "source": ...}``; :func:`describe` prints them.
+All values are SI.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace, asdict
+
+__all__ = ["PlantParameters", "NOMINAL", "describe", "G"]
+
+G = 9.81
+"""Gravitational acceleration [m/s^2] (standard value rounded as in most lab courses)."""
+
+
+def _p(default: float, unit: str, source: str):
+    return field(default=default, metadata={"unit": unit, "source": source})
+
+
+@dataclass(frozen=True)
+class PlantParameters:
+    """Physical parameters of the double pendulum, the bar with the spring and the actuator.
+
+    Names follow Fig. 2.1 of the paper. Geometry: D1 is the motor axis, D2 the free joint at
+    distance ``L`` from D1; S1, S2 are the centres of gravity at ``l1`` (from D1) and ``l2`` (from D2).
+    """
+
+    # --- pendulum 1 (T-shaped lower link, driven at D1) ---
+    m1: float = _p(0.60, "kg", "chosen: aluminium T-link with the D2 bearing and encoder (lab scale)")
+    l1: float = _p(0.10, "m", "chosen: D1 to S1; calibrated with m1 for omega_1, omega_2")
+    J1S: float = _p(0.0060, "kg m^2", "chosen: T-link inertia about S1 (a 0.30 m bar plus cross piece)")
+    L: float = _p(0.25, "m", "chosen: D1 to D2")
+    # --- pendulum 2 (upper link, free joint D2) ---
+    m2: float = _p(0.15, "kg", "chosen: 0.36 m aluminium rod")
+    l2: float = _p(0.18, "m", "chosen: D2 to S2 (half the rod length)")
+    J2S: float = _p(0.00162, "kg m^2", "m2 (0.36 m)^2 / 12, a thin rod about its centre")
+    # --- friction (paper Sect. II: viscous plus Coulomb at both joints) ---
+    r_phi_c: float = _p(0.010, "N m", "chosen: Coulomb friction of the motor and D1 bearing")
+    r_phi_v: float = _p(0.0020, "N m s/rad", "chosen: viscous friction and back-emf damping at D1")
+    r_psi_c: float = _p(0.0010, "N m", "chosen: Coulomb friction of the D2 ball bearing")
+    r_psi_v: float = _p(0.00010, "N m s/rad", "chosen: viscous friction at D2")
+    # --- actuator (paper Sect. II: M_a = c_a k_i u = k u) ---
+    c_a: float = _p(0.10, "N m/A", "chosen: motor torque constant")
+    k_i: float = _p(0.50, "A/V", "chosen: transconductance of the PWM current amplifier")
+    u_max: float = _p(10.0, "V", "chosen: amplifier input limit, so the 6 V disturbance leaves 4 V")
+    T_pwm: float = _p(0.00035, "s", "paper Sect. II: the PWM amplifier is close to a PT1 with 0.35 ms")
+    # --- sensors ---
+    encoder_resolution: float = _p(
+        7.669903939428206e-4, "rad", "2 pi / 8192: 2048-line quadrature encoders on both joints")
+    # --- horizontal bar and spring (paper Sect. II and V) ---
+    L0: float = _p(0.15, "m", "chosen: half length of the horizontal bar (2 L0 = 0.30 m)")
+    m0: float = _p(0.050, "kg", "chosen: each of the two masses on the bar")
+    J_bar: float = _p(0.00030, "kg m^2", "chosen: the bar itself (40 g, 0.30 m) about D1; added to J1S")
+    c: float = _p(8.0, "N/m", "chosen: spring constant; sqrt(c/m0) = 12.6 rad/s (2 Hz)")
+    z_max: float = _p(0.025, "m", "chosen: end stops of the spring deflection")
+    # --- the paper's identified high-frequency dynamics, eq. (2.3) ---
+    omega_I: float = _p(2600.0, "rad/s", "paper eq. (2.3): IdHFDyn resonance")
+    k_I: float = _p(190.0, "-", "paper eq. (2.3): IdHFDyn high-frequency gain is 1 + k_I")
+    d_I: float = _p(0.04, "-", "paper eq. (2.3): IdHFDyn damping")
+    # --- the deliberate uncertainty and the disturbance (Sect. III-IV) ---
+    T_A: float = _p(0.004, "s", "paper Sect. IV: time constant of the all-pass before the amplifier")
+    d_step: float = _p(6.0, "V", "paper Sect. III: constant additive input disturbance")
+
+    # ----- derived quantities (paper Sect. II) -----
+    @property
+    def k(self) -> float:
+        """Torque per volt k = c_a k_i [N m/V]."""
+        return self.c_a * self.k_i
+
+    def J1(self, config: str = "double") -> float:
+        """J1 = J1S + m1 l1^2 + m2 L^2 (+ 2 m0 L0^2 and the bar with the bar fitted) [kg m^2]."""
+        j = self.J1S + self.m1 * self.l1 ** 2 + self.m2 * self.L ** 2
+        if config in ("bar", "spring"):
+            j += 2.0 * self.m0 * self.L0 ** 2 + self.J_bar
+        return j
+
+    @property
+    def J2(self) -> float:
+        """J2 = J2S + m2 l2^2 [kg m^2] (inertia of pendulum 2 about D2)."""
+        return self.J2S + self.m2 * self.l2 ** 2
+
+    @property
+    def a1(self) -> float:
+        """(m1 l1 + m2 L) g [N m]: gravity torque amplitude on phi."""
+        return (self.m1 * self.l1 + self.m2 * self.L) * G
+
+    @property
+    def a2(self) -> float:
+        """m2 l2 g [N m]: gravity torque amplitude on psi."""
+        return self.m2 * self.l2 * G
+
+    @property
+    def b(self) -> float:
+        """m2 l2 L [kg m^2]: the coupling term of M(q)."""
+        return self.m2 * self.l2 * self.L
+
+    def with_(self, **changes) -> "PlantParameters":
+        """A copy with some parameters changed (unknown names raise a clear TypeError)."""
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """All parameters as a plain dict (SI)."""
+        return asdict(self)
+
+
+NOMINAL = PlantParameters()
+"""The course's nominal parameter set."""
+
+
+def describe(p: PlantParameters = NOMINAL) -> str:
+    """A table of every parameter: name, value, unit, source."""
+    rows = [f"{f.name:20s} {getattr(p, f.name):<12.6g} {f.metadata['unit']:10s} {f.metadata['source']}"
+            for f in fields(p)]
+    return "\n".join(rows)

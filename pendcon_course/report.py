@@ -1,0 +1,117 @@
+"""``python -m pendcon_course report``: the whole course, headless, on the bundled data.
+
+Writes ``DIR/plant.json``, ``DIR/controllers.json``, ``DIR/summary.json`` and the figures (PNG) as the
+CONTRACT describes. The plant part is here; the other parts are contributed, in this order, by
+
+1. :mod:`pendcon_course.identification.report_part` (the extension, fit_before/fit_after per file),
+2. :mod:`pendcon_course.designs.report_part` (pole placement, LQ, H2 and their Sect. III figures),
+3. :mod:`pendcon_course.robust.report_part` (H-infinity, mu, the Sect. V notch design, Fig. 4.2-5.x),
+
+each a ``contribute(ctx: ReportContext) -> None``. Every controller's closed-loop facts come from the
+one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .extension import identified_resonance
+from .linearize import up_up
+from .mechanics import state_names
+from .parameters import NOMINAL
+
+__all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json"]
+
+PARTS = ("pendcon_course.identification.report_part",
+         "pendcon_course.designs.report_part",
+         "pendcon_course.robust.report_part")
+
+
+@dataclass
+class ReportContext:
+    """What the parts share: the output folder and the three JSON documents being built."""
+
+    out: str
+    plant: dict = field(default_factory=dict)
+    controllers: dict = field(default_factory=dict)   # NAME -> CONTRACT entry
+    summary: dict = field(default_factory=lambda: {"controllers": {}, "data": {}})
+    figures: list = field(default_factory=list)        # paths written
+    objects: dict = field(default_factory=dict)        # NAME -> control.StateSpace, for later parts
+
+    def figure_path(self, name: str) -> str:
+        """Where a figure called ``name`` (no extension) goes; registers it."""
+        path = os.path.join(self.out, f"{name}.png")
+        self.figures.append(path)
+        return path
+
+
+def _ss_json(sys, states):
+    return {"A": np.asarray(sys.A).tolist(), "B": np.asarray(sys.B).tolist(),
+            "C": np.asarray(sys.C).tolist(), "D": np.asarray(sys.D).tolist(), "states": states}
+
+
+def plant_json(p=NOMINAL) -> dict:
+    """The CONTRACT's ``plant.json`` (linearised mechanics alone at up-up, three configurations)."""
+    res, source = identified_resonance()
+    return {
+        "parameters": {k: v for k, v in p.as_dict().items()} | {"k": p.k},
+        "encoder_resolution": p.encoder_resolution,
+        "pwm_time_constant": p.T_pwm,
+        "u_max": p.u_max,
+        "extension": {"omega": res.omega, "damping": res.damping, "k": res.k, "source": source},
+        "up_up": _ss_json(up_up(p, "double"), [f"{s}" for s in _dev(state_names("double"))]),
+        "up_up_bar": _ss_json(up_up(p, "bar"), _dev(state_names("bar"))),
+        "up_up_spring": _ss_json(up_up(p, "spring"), _dev(state_names("spring"))),
+        "conventions": {"input": "u [V], torque k*u about D1 (k = c_a k_i)",
+                        "outputs": ["delta [rad]", "phi - pi [rad]"],
+                        "states": "deviations from up-up (phi = pi, delta = 0); z [m], z_dot [m/s]"},
+    }
+
+
+def _dev(names):
+    return list(names)
+
+
+def controller_json(K, settings: dict) -> dict:
+    """One CONTRACT ``controllers.json`` entry for a StateSpace K (u = K y, y = (delta, phi))."""
+    return {"A": np.asarray(K.A).tolist(), "B": np.asarray(K.B).tolist(),
+            "C": np.asarray(K.C).tolist(), "D": np.asarray(K.D).tolist(),
+            "sign": "u = K y", "inputs": ["delta", "phi"], "output": "u", "settings": settings}
+
+
+def _dump(path, obj):
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(obj, fh, indent=1, default=_jsonable)
+        fh.write("\n")
+
+
+def _jsonable(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.bool_,)):
+        return bool(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def run_report(out: str = "report") -> list[str]:
+    """Run every part and write the JSON files and figures; returns the paths written."""
+    os.makedirs(out, exist_ok=True)
+    import matplotlib
+    matplotlib.use("Agg")
+    ctx = ReportContext(out)
+    ctx.plant = plant_json()
+    for name in PARTS:
+        importlib.import_module(name).contribute(ctx)
+    paths = []
+    for fname, obj in (("plant.json", ctx.plant), ("controllers.json", ctx.controllers),
+                       ("summary.json", ctx.summary)):
+        path = os.path.join(out, fname)
+        _dump(path, obj)
+        paths.append(path)
+    return paths + ctx.figures

@@ -1,0 +1,291 @@
+"""The simulator: the nonlinear plant, its actuator chain and (optionally) a controller, in one loop.
+
+Signal flow (paper's conventions, CONTRACT's sign)::
+
+    y = (delta, phi) - y0  --[quantise, noise]-->  K  --> u_c ;  u = u_c + d  (or u from a file)
+    u --> limit +-u_max --> delay --> gain, PWM lag, lag, all-pass, H(s) --> u_eff --> torque k u_eff
+
+* ``u`` is the commanded amplifier input [V] (what the CSV's ``u`` column holds, d included),
+* ``d`` the known injected input disturbance [V] (the paper's 6 V),
+* ``i`` the motor current k_i u_eff [A].
+
+Examples
+--------
+>>> import numpy as np
+>>> from pendcon_course.plant import Plant
+>>> from pendcon_course.simulate import simulate
+>>> r = simulate(Plant(), u=np.full(1000, 1.0), sample_time=1e-3)      # a 1 V step, 1 s
+>>> r.t.shape, round(float(r.t[-1]), 3)
+((1000,), 0.999)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from . import _kernel
+from .actuator import chain_lti
+from .mechanics import EQUILIBRIA, V_EPS, equilibrium_state, n_dof
+from .plant import Plant
+
+__all__ = ["SimResult", "Simulator", "simulate", "H_MAX"]
+
+H_MAX = 1.0e-4
+"""Largest integration step [s]; the step is smaller when the loop's linear part is faster (see
+:mod:`pendcon_course._kernel`) and always divides every sample time."""
+
+
+@dataclass
+class SimResult:
+    """What a simulation returns; every array has one row per logged sample."""
+
+    t: np.ndarray           # [s]
+    u: np.ndarray           # [V] commanded amplifier input (controller output + d, or the file's u)
+    d: np.ndarray           # [V] known injected disturbance
+    u_sat: np.ndarray       # [V] after the +-u_max limit
+    u_eff: np.ndarray       # [V] at the end of the actuator chain (torque = k u_eff)
+    i: np.ndarray           # [A] motor current k_i u_eff
+    x: np.ndarray           # mechanical state (phi, phi_dot, psi, psi_dot[, z, z_dot]) [rad, rad/s, m]
+    y_meas: np.ndarray      # (delta, phi) as the controller saw them (quantised, noisy), absolute [rad]
+    h: float                # integration step used [s]
+    aborted: bool = False   # the run stopped because |phi - pi| exceeded abort_angle
+
+    @property
+    def phi(self):
+        """Lower link angle [rad] (pi = upright)."""
+        return self.x[:, 0]
+
+    @property
+    def psi(self):
+        """Upper link absolute angle [rad]."""
+        return self.x[:, 2]
+
+    @property
+    def delta(self):
+        """Relative angle psi - phi [rad]."""
+        return self.x[:, 2] - self.x[:, 0]
+
+    @property
+    def z(self):
+        """Spring deflection [m] (zeros without the spring)."""
+        return self.x[:, 4] if self.x.shape[1] > 4 else np.zeros_like(self.t)
+
+
+def _pack_params(plant: Plant) -> np.ndarray:
+    p, cfg = plant.params, plant.config
+    prm = np.zeros(_kernel.N_PRM)
+    prm[_kernel.P_J1] = p.J1(cfg)
+    prm[_kernel.P_J2] = p.J2
+    prm[_kernel.P_B] = p.b
+    prm[_kernel.P_A1] = p.a1
+    prm[_kernel.P_A2] = p.a2
+    prm[_kernel.P_M0L0] = p.m0 * p.L0
+    prm[_kernel.P_M0] = p.m0
+    prm[_kernel.P_C] = p.c
+    prm[_kernel.P_RPC], prm[_kernel.P_RPV] = p.r_phi_c, p.r_phi_v
+    prm[_kernel.P_RSC], prm[_kernel.P_RSV] = p.r_psi_c, p.r_psi_v
+    prm[_kernel.P_VEPS] = V_EPS
+    prm[_kernel.P_K] = p.k
+    prm[_kernel.P_KI] = p.k_i
+    return prm
+
+
+def _check_controller(K) -> ct.StateSpace:
+    if K is None:
+        return None
+    if not isinstance(K, ct.StateSpace):
+        try:
+            K = ct.ss(K)
+        except Exception as exc:  # noqa: BLE001 - re-raised as one clear line
+            raise ValueError(f"controller: cannot convert {type(K).__name__} to a StateSpace ({exc})")
+    if K.ninputs != 2 or K.noutputs != 1:
+        raise ValueError(f"controller: needs 2 inputs (delta, phi) and 1 output (u); "
+                         f"got {K.ninputs} inputs, {K.noutputs} outputs")
+    if not np.all(np.isfinite(K.A)) or not np.all(np.isfinite(K.D)):
+        raise ValueError("controller: matrices contain NaN or inf")
+    return K
+
+
+def _spectral_radius(plant: Plant, K, equilibrium: str) -> float:
+    """Largest |eigenvalue| of the loop's linear part (chain, controller, linearised closed loop)."""
+    chain = chain_lti(plant.actuator.with_(delay=0.0))
+    rho = [np.max(np.abs(np.linalg.eigvals(chain.A))) if chain.nstates else 0.0]
+    # friction's regularised Coulomb term: r_c / V_EPS over the smallest inertia
+    p = plant.params
+    rho.append(max(p.r_phi_c, p.r_psi_c) / V_EPS / min(p.J2, p.J1(plant.config)) if plant.friction
+               else 0.0)
+    if K is not None and K.isctime() and K.nstates:
+        rho.append(np.max(np.abs(np.linalg.eigvals(K.A))))
+        try:
+            G = plant.with_(delay=0.0).linear(equilibrium)
+            cl = ct.feedback(ct.ss(G.A, G.B, G.C, G.D), ct.ss(K.A, K.B, K.C, K.D), sign=+1)
+            rho.append(np.max(np.abs(cl.poles())))
+        except Exception:  # noqa: BLE001 - a degenerate loop just skips this estimate
+            pass
+    return float(max(rho))
+
+
+class Simulator:
+    """A stateful simulation that can be advanced in chunks (the simulated rig uses this).
+
+    Parameters
+    ----------
+    plant : the plant (parameters, configuration, actuator chain, friction).
+    sample_time : the base sample time [s]: inputs are held over it and one log row is written per
+        sample.
+    controller : ``None`` (open loop: inputs come from :meth:`run`'s ``u``) or a StateSpace K with
+        inputs (delta, phi) deviations from ``y0`` and output u (u = K y). Continuous (dt = 0) or
+        discrete (its dt must be a whole multiple of ``sample_time``... or equal to it).
+    x0 : initial mechanical state; default: at rest in ``equilibrium``.
+    y0 : operating point subtracted from (delta, phi) before the controller; default: the
+        equilibrium's.
+    quantize : encoder quantisation of what the controller sees (and of ``y_meas``).
+    noise_std : standard deviation [rad] of white measurement noise added to what the controller sees,
+        held over each sample.
+    h : integration step [s]; default from the loop's speed (see :data:`H_MAX`).
+    abort_angle : stop when |phi - pi| exceeds this [rad] (the pendulum has fallen); None: never.
+    """
+
+    def __init__(self, plant: Plant, sample_time: float, controller=None, x0=None,
+                 equilibrium: str = "down-down", y0=None, quantize: bool = False,
+                 noise_std: float = 0.0, seed=None, h: float | None = None,
+                 abort_angle: float | None = None):
+        if not (np.isfinite(sample_time) and sample_time > 0):
+            raise ValueError(f"sample_time must be a positive number of seconds, got {sample_time!r}")
+        if equilibrium not in EQUILIBRIA:
+            raise ValueError(f"unknown equilibrium {equilibrium!r}: use one of {', '.join(EQUILIBRIA)}")
+        self.plant = plant
+        self.K = _check_controller(controller)
+        self.ts = float(sample_time)
+        nm = 2 * n_dof(plant.config)
+        self.nm = nm
+        if x0 is None:
+            x0 = equilibrium_state(equilibrium, plant.config)
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (nm,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 must be {nm} finite numbers (phi, phi_dot, psi, psi_dot[, z, z_dot])")
+        if y0 is None:
+            phi_e, delta_e = EQUILIBRIA[equilibrium]
+            y0 = (delta_e, phi_e)
+        self.y0 = np.asarray(y0, dtype=float)
+        chain = chain_lti(plant.actuator.with_(delay=0.0))
+        self.Aa = np.ascontiguousarray(chain.A, dtype=float).reshape(chain.nstates, chain.nstates)
+        self.Ba = np.ascontiguousarray(chain.B, dtype=float).reshape(-1)
+        self.Ca = np.ascontiguousarray(chain.C, dtype=float).reshape(-1)
+        self.Da = float(np.asarray(chain.D).ravel()[0])
+        self.na = chain.nstates
+        K = self.K
+        if K is None:
+            self.mode, nk = _kernel.MODE_OPEN, 0
+            Ak, Bk, Ck, Dk = np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.zeros((1, 2))
+        else:
+            nk = K.nstates
+            Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+            self.mode = _kernel.MODE_CONT if K.isctime() else _kernel.MODE_DISC
+        self.Ak, self.Bk = Ak.reshape(nk, nk).copy(), Bk.reshape(nk, 2).copy()
+        self.Ck, self.Dk = Ck.reshape(1, nk).copy(), Dk.reshape(1, 2).copy()
+        self.nk = nk
+        # integration step: fast enough for the linear part, dividing the sample times
+        if h is None:
+            h = min(H_MAX, 1.0 / max(_spectral_radius(plant, K, equilibrium), 1e-9))
+        base = self.ts
+        if self.mode == _kernel.MODE_DISC:
+            ratio = K.dt / self.ts
+            if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+                raise ValueError(f"controller dt {K.dt} s must be a whole multiple of the sample time "
+                                 f"{self.ts} s")
+        self.steps_per_sample = int(np.ceil(base / h - 1e-9))
+        self.h = base / self.steps_per_sample
+        self.k_every = (int(round(K.dt / self.ts)) * self.steps_per_sample
+                        if self.mode == _kernel.MODE_DISC else 1)
+        self.X = np.concatenate([x0, np.zeros(nk + self.na)])
+        self.prm = _pack_params(plant)
+        self.u_max = np.inf if plant.actuator.u_max is None else float(plant.actuator.u_max)
+        self.qres = plant.params.encoder_resolution if quantize else 0.0
+        self.noise_std = float(noise_std)
+        self.rng = np.random.default_rng(seed)
+        self.abort_angle = 0.0 if abort_angle is None else float(abort_angle)
+        self.n = 0                       # samples run so far
+        self.u_all = np.zeros(0)         # open-loop input per sample
+        self.d_all = np.zeros(0)         # disturbance per sample
+        self.noise_all = np.zeros((0, 2))
+        self.hist = np.zeros(0)          # saturated input per step
+        self.aborted = False
+
+    @property
+    def t(self) -> float:
+        """Current time [s]."""
+        return self.n * self.ts
+
+    def run(self, n_samples: int, u=None, d=0.0) -> SimResult:
+        """Advance ``n_samples`` samples and return their log (one row per sample, before it).
+
+        ``u``: open-loop input per sample [V] (required without a controller, ignored with one);
+        ``d``: input disturbance [V], a number or one value per sample (closed loop only; in open
+        loop it is part of ``u``).
+        """
+        n_samples = int(n_samples)
+        if self.mode == _kernel.MODE_OPEN:
+            if u is None:
+                raise ValueError("open-loop simulation needs u (one value per sample)")
+            u = np.broadcast_to(np.asarray(u, dtype=float), (n_samples,))
+        else:
+            u = np.zeros(n_samples)
+        d = np.broadcast_to(np.asarray(d, dtype=float), (n_samples,))
+        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(d))):
+            raise ValueError("u and d must be finite numbers (NaN or inf found)")
+        self.u_all = np.concatenate([self.u_all, u])
+        self.d_all = np.concatenate([self.d_all, d])
+        noise = (self.rng.normal(0.0, self.noise_std, (n_samples, 2)) if self.noise_std > 0
+                 else np.zeros((n_samples, 2)))
+        self.noise_all = np.concatenate([self.noise_all, noise])
+        n_steps = n_samples * self.steps_per_sample
+        self.hist = np.concatenate([self.hist, np.zeros(n_steps)])
+        log_t = np.zeros(n_samples)
+        log_x = np.zeros((n_samples, self.nm))
+        log_sig = np.zeros((n_samples, 5))
+        hist_pos = self.n * self.steps_per_sample
+        noise_arr = self.noise_all if self.noise_std > 0 else np.zeros((0, 2))
+        rows, _, aborted = _kernel.run(
+            self.X, self.t, n_steps, self.h, self.steps_per_sample, self.nm, self.nk, self.na,
+            self.prm, self.plant.config == "spring", self.plant.friction, self.mode, self.Ak, self.Bk,
+            self.Ck, self.Dk, self.k_every, self.y0, self.Aa, self.Ba, self.Ca, self.Da, self.u_all,
+            self.ts, self.d_all, self.ts, self.u_max, float(self.plant.actuator.delay), self.hist,
+            hist_pos, self.mode == _kernel.MODE_CONT, self.qres, noise_arr, self.ts,
+            self.abort_angle, log_t, log_x, log_sig)
+        self.n += rows if aborted else n_samples
+        self.aborted = bool(aborted)
+        s = log_sig[:rows]
+        d_log = d[:rows] if self.mode != _kernel.MODE_OPEN else np.zeros(rows)
+        y_meas = np.column_stack([s[:, 3] + self.y0[0], s[:, 4] + self.y0[1]])
+        return SimResult(t=log_t[:rows], u=s[:, 0], d=d_log, u_sat=s[:, 1], u_eff=s[:, 2],
+                         i=self.plant.params.k_i * s[:, 2], x=log_x[:rows], y_meas=y_meas, h=self.h,
+                         aborted=self.aborted)
+
+
+def simulate(plant: Plant, *, u=None, sample_time: float = 1e-3, t_final: float | None = None,
+             controller=None, disturbance=0.0, x0=None, equilibrium: str | None = None, y0=None,
+             quantize: bool = False, noise_std: float = 0.0, seed=None, h: float | None = None,
+             abort_angle: float | None = None) -> SimResult:
+    """Simulate an experiment from rest (or ``x0``); one log row per ``sample_time``.
+
+    Open loop: give ``u`` (one value per sample, zero-order hold); the run lasts ``len(u)`` samples.
+    Closed loop: give ``controller`` (u = K y) and ``t_final`` [s]; ``disturbance`` [V] is a number
+    or one value per sample. ``equilibrium`` defaults to ``"down-down"`` in open loop and ``"up-up"``
+    with a controller.
+    """
+    if equilibrium is None:
+        equilibrium = "down-down" if controller is None else "up-up"
+    sim = Simulator(plant, sample_time, controller, x0, equilibrium, y0, quantize, noise_std, seed,
+                    h, abort_angle)
+    if controller is None:
+        if u is None:
+            raise ValueError("simulate: give u (open loop) or a controller (closed loop)")
+        u = np.asarray(u, dtype=float).ravel()
+        return sim.run(u.size, u=u)
+    if t_final is None:
+        raise ValueError("simulate: a closed-loop run needs t_final [s]")
+    n = int(round(t_final / sample_time))
+    return sim.run(n, d=disturbance)
