@@ -193,9 +193,9 @@ def load(path) -> Record:
         _fail(path, "not UTF-8 text (binary data?)", line)
     lines = text.splitlines()
     meta, metaline, hline = _parse_meta(path, lines)
+    typed = _typed_meta(path, meta, metaline)
     if hline > len(lines):
         _fail(path, "no header line 't,u,phi,delta' after the metadata")
-    typed = _typed_meta(path, meta, metaline)
     header = [h.strip() for h in lines[hline - 1].split(",")]
     seen = set()
     for h in header:

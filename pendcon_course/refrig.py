@@ -31,6 +31,7 @@ from .plant import Plant
 from .simulate import Simulator
 
 __all__ = ["Effect", "ReferenceRig", "CAUSES", "EFFECT_RANGES", "draw_effect", "DEFAULT_DEVIATIONS",
+           "SECTION_II_PLAN", "section_ii_experiments",
            "PAPER_EFFECT"]
 
 CAUSES = ("none", "resonance", "delay", "actuator_lag", "gain", "friction")
@@ -200,3 +201,36 @@ class ReferenceRig:
         if res.aborted:
             extra["fell_at"] = float(res.t[-1])
         return Record(self._meta("closed_loop", "up-up", sample_time, **extra, **meta), cols)
+
+
+SECTION_II_PLAN = (
+    # (file stem, kind, keyword arguments): the open-loop experiments of Sect. II at down-down
+    ("step_long", "step", {"amplitude": 2.0, "sample_time": 1e-3, "duration": 4.0, "t_step": 0.1}),
+    ("step_fast", "step", {"amplitude": 8.0, "sample_time": 2e-5, "duration": 0.04, "t_step": 0.002}),
+    ("sine_50", "sine", {"amplitude": 2.0, "frequency": 50.0, "sample_time": 1e-3, "duration": 2.0}),
+    ("sine_300", "sine", {"amplitude": 5.0, "frequency": 300.0, "sample_time": 1e-4, "duration": 0.2}),
+    ("sine_1500", "sine", {"amplitude": 5.0, "frequency": 1500.0, "sample_time": 5e-5, "duration": 0.1}),
+    ("sine_2000", "sine", {"amplitude": 5.0, "frequency": 2000.0, "sample_time": 5e-5, "duration": 0.1}),
+    ("sine_2470", "sine", {"amplitude": 5.0, "frequency": 2470.0, "sample_time": 5e-5, "duration": 0.2}),
+    ("sine_3000", "sine", {"amplitude": 5.0, "frequency": 3000.0, "sample_time": 5e-5, "duration": 0.1}),
+    ("sine_4000", "sine", {"amplitude": 5.0, "frequency": 4000.0, "sample_time": 5e-5, "duration": 0.1}),
+    ("chirp", "chirp", {"amplitude": 5.0, "w0": 200.0, "w1": 6000.0, "sample_time": 5e-5,
+                        "duration": 0.5}),
+)
+"""The course's open-loop protocol (Sect. II), the same for ``data/`` and for the hidden-effect tests.
+
+Amplitudes are chosen as an experimenter would: the long step swings the hanging pendulum by some
+hundred encoder counts; the 8 V fast step is the largest step that stays inside the 10 V limit, so the
+ringing of the IdHFDyn (a fraction of a count per volt) shows as a few counts; the 5 V sines give a
+response of several counts at 2470 rad/s with the IdHFDyn and about 0.01 count without it."""
+
+
+def section_ii_experiments(rig: "ReferenceRig", plan=SECTION_II_PLAN) -> dict:
+    """Run the open-loop protocol on ``rig``: ``{file stem: Record}`` (at down-down, in plan order)."""
+    out = {}
+    for stem, kind, kw in plan:
+        out[stem] = getattr(rig, kind)(**kw, description=(
+            f"synthesized by pendcon_course.refrig.ReferenceRig (seed {rig.seed}); not a real "
+            f"measurement; protocol pendcon_course.refrig.SECTION_II_PLAN['{stem}']"))
+        out[stem].path = f"{stem}.csv"
+    return out
