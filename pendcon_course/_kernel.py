@@ -73,16 +73,19 @@ def _quant(v, res):
 
 
 @njit(cache=True)
-def _measure(t, X, qres, noise, noise_dt, y0):
+def _noise_at(t, noise, noise_dt):
+    """The jitter held over the sample that contains t (zeros without noise)."""
+    if noise.shape[0] == 0:
+        return 0.0, 0.0
+    j = int(np.floor(t / noise_dt + 1e-7))
+    if j >= noise.shape[0]:
+        j = noise.shape[0] - 1
+    return noise[j, 0], noise[j, 1]
+
+
+@njit(cache=True)
+def _measure(X, qres, n0, n1, y0):
     """What the encoders give the controller: (delta, phi) plus held jitter, quantised, minus y0."""
-    n0 = 0.0
-    n1 = 0.0
-    if noise.shape[0] > 0:
-        j = int(np.floor(t / noise_dt + 1e-7))
-        if j >= noise.shape[0]:
-            j = noise.shape[0] - 1
-        n0 = noise[j, 0]
-        n1 = noise[j, 1]
     return _quant(X[2] - X[0] + n0, qres) - y0[0], _quant(X[0] + n1, qres) - y0[1]
 
 
@@ -99,35 +102,40 @@ def _lookup(arr, dt, t):
 
 @njit(cache=True)
 def _stage(t, X, nm, nk, na, prm, spring, fric, mode, Ak, Bk, Ck, Dk, u_hold, y0, Aa, Ba, Ca, Da,
-           u_open, u_dt, d_arr, d_dt, u_max, tau_delay, hist, h, hist_interp, qres, noise, noise_dt,
+           u_del, u_now, d_now, u_max, tau_delay, hist, last, h, hist_interp, qres, n0, n1,
            dX, sig):
-    """One evaluation of the closed-loop right-hand side; sig = (u_cmd, u_sat, u_eff, y_meas0, y_meas1)."""
+    """One evaluation of the closed-loop right-hand side; sig = (u_cmd, u_sat, u_eff, y_meas0, y_meas1).
+
+    ``u_now``, ``d_now``, ``n0``, ``n1``: the open-loop input, disturbance and jitter, constant over
+    the step (every sample time is a whole number of steps); ``u_del``: the delayed open-loop input,
+    taken at the middle of the step (a jump of the delayed input falls on the nearest step boundary). ``hist[:last + 1]`` is the known input
+    history (``last = -1``: none yet).
+    """
     # measurements (encoder reading: quantised, plus held noise)
-    ym0, ym1 = _measure(t, X, qres, noise, noise_dt, y0)
+    ym0, ym1 = _measure(X, qres, n0, n1, y0)
     # controller
     if mode == MODE_OPEN:
-        u_cmd = _lookup(u_open, u_dt, t)
+        u_cmd = u_now
     elif mode == MODE_CONT:
         u_cmd = Dk[0, 0] * ym0 + Dk[0, 1] * ym1
         for i in range(nk):
             u_cmd += Ck[0, i] * X[nm + i]
-        u_cmd += _lookup(d_arr, d_dt, t)
+        u_cmd += d_now
     else:
-        u_cmd = u_hold + _lookup(d_arr, d_dt, t)
+        u_cmd = u_hold + d_now
     u_sat = min(max(u_cmd, -u_max), u_max)
     # dead time at the plant input
     if tau_delay > 0.0:
         s = t - tau_delay
         if mode == MODE_OPEN:
-            u_in = min(max(_lookup(u_open, u_dt, s), -u_max), u_max)
+            u_in = u_del
         elif s < 0.0:
             u_in = 0.0  # at rest before the experiment began
-        elif hist.shape[0] == 0:
+        elif last < 0:
             u_in = u_sat
         else:
             js = s / h
             j = int(np.floor(js + 1e-9))
-            last = hist.shape[0] - 1
             if j >= last:
                 u_in = hist[last]
             elif hist_interp:
@@ -190,8 +198,14 @@ def run(X, t0, n_steps, h, log_every, nm, nk, na, prm, spring, fric, mode, Ak, B
     aborted = False
     for step in range(n_steps):
         t = t0 + step * h
+        n0, n1 = _noise_at(t, noise, noise_dt)
+        u_now = _lookup(u_open, u_dt, t) if mode == MODE_OPEN else 0.0
+        u_del = 0.0
+        if mode == MODE_OPEN and tau_delay > 0.0:
+            u_del = min(max(_lookup(u_open, u_dt, t + 0.5 * h - tau_delay), -u_max), u_max)
+        d_now = _lookup(d_arr, d_dt, t)
         if mode == MODE_DISC and (step % k_every) == 0:
-            ym0, ym1 = _measure(t, X, qres, noise, noise_dt, y0)
+            ym0, ym1 = _measure(X, qres, n0, n1, y0)
             u_hold = Dk[0, 0] * ym0 + Dk[0, 1] * ym1
             for i in range(nk):
                 u_hold += Ck[0, i] * X[nm + i]
@@ -203,9 +217,8 @@ def run(X, t0, n_steps, h, log_every, nm, nk, na, prm, spring, fric, mode, Ak, B
             for i in range(nk):
                 X[nm + i] = xk_new[i]
         _stage(t, X, nm, nk, na, prm, spring, fric, mode, Ak, Bk, Ck, Dk, u_hold, y0, Aa, Ba, Ca, Da,
-               u_open, u_dt, d_arr, d_dt, u_max, tau_delay, hist[:hist_pos + step], h, hist_interp,
-               qres, noise,
-               noise_dt, k1, sig)
+               u_del, u_now, d_now, u_max, tau_delay, hist, hist_pos + step - 1, h,
+               hist_interp, qres, n0, n1, k1, sig)
         hist[hist_pos + step] = sig[1]
         if step % log_every == 0:
             log_t[rows] = t
@@ -217,22 +230,22 @@ def run(X, t0, n_steps, h, log_every, nm, nk, na, prm, spring, fric, mode, Ak, B
         if abort_angle > 0.0 and abs(X[0] - np.pi) > abort_angle:
             aborted = True
             break
-        hv = hist[:hist_pos + step + 1]
+        last = hist_pos + step
         for i in range(n):
             Xs[i] = X[i] + 0.5 * h * k1[i]
         _stage(t + 0.5 * h, Xs, nm, nk, na, prm, spring, fric, mode, Ak, Bk, Ck, Dk, u_hold, y0, Aa,
-               Ba, Ca, Da, u_open, u_dt, d_arr, d_dt, u_max, tau_delay, hv, h, hist_interp, qres,
-               noise, noise_dt, k2, sig_tmp)
+               Ba, Ca, Da, u_del, u_now, d_now, u_max, tau_delay, hist, last, h, hist_interp,
+               qres, n0, n1, k2, sig_tmp)
         for i in range(n):
             Xs[i] = X[i] + 0.5 * h * k2[i]
         _stage(t + 0.5 * h, Xs, nm, nk, na, prm, spring, fric, mode, Ak, Bk, Ck, Dk, u_hold, y0, Aa,
-               Ba, Ca, Da, u_open, u_dt, d_arr, d_dt, u_max, tau_delay, hv, h, hist_interp, qres,
-               noise, noise_dt, k3, sig_tmp)
+               Ba, Ca, Da, u_del, u_now, d_now, u_max, tau_delay, hist, last, h, hist_interp,
+               qres, n0, n1, k3, sig_tmp)
         for i in range(n):
             Xs[i] = X[i] + h * k3[i]
         _stage(t + h, Xs, nm, nk, na, prm, spring, fric, mode, Ak, Bk, Ck, Dk, u_hold, y0, Aa, Ba,
-               Ca, Da, u_open, u_dt, d_arr, d_dt, u_max, tau_delay, hv, h, hist_interp, qres, noise,
-               noise_dt, k4, sig_tmp)
+               Ca, Da, u_del, u_now, d_now, u_max, tau_delay, hist, last, h, hist_interp, qres,
+               n0, n1, k4, sig_tmp)
         for i in range(n):
             X[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return rows, u_hold, aborted
