@@ -1,0 +1,325 @@
+"""The device emulator: the simulated rig behind the wire protocol, on a loopback TCP port.
+
+``python -m pendcon_course rig-emulator --port N`` (or :func:`serve`) listens on 127.0.0.1 only. Each
+connection is a fresh boot (a new device, disarmed, pendulum hanging at rest); a dropped connection
+zeroes the output and latches the fault ``host disconnected``. The emulator is the conformance
+reference for firmware (``docs/rig-protocol.md``) and the back end of the tests.
+
+Timing: ``realtime=True`` paces every sample to the wall clock. Otherwise experiments run as fast
+as possible (the stream flows as fast as the host reads it) while the idle stream and host loops are
+paced to the wall clock. The watchdog always measures host silence on the wall clock.
+
+Stop it with Ctrl-C, :meth:`Emulator.stop`, or a SHUTDOWN frame from its client.
+"""
+from __future__ import annotations
+
+import select
+import socket
+import threading
+import time
+
+from ..refrig import ReferenceRig
+from . import protocol as P
+from .device import Device, DeviceError, SimulatedPendulum
+from .experiment import Experiment
+
+__all__ = ["serve", "Emulator", "LOOPBACK"]
+
+LOOPBACK = "127.0.0.1"
+_OUT_LIMIT = 1 << 18       # [bytes] queued output beyond which stream frames wait (fast) / drop
+_FAST_BATCH = 50           # samples per pass between socket polls in fast mode
+
+
+class Emulator:
+    """A device emulator on ``127.0.0.1:port`` (port 0: a free one, see :attr:`port`).
+
+    Parameters
+    ----------
+    port : TCP port on the loopback interface.
+    realtime : pace every sample to the wall clock.
+    seed : seed of the reference rig (each connection boots a fresh rig with this seed).
+    rig_factory : callable returning a :class:`~pendcon_course.refrig.ReferenceRig` (default:
+        ``ReferenceRig(seed=seed)``).
+    """
+
+    def __init__(self, port: int = 0, realtime: bool = False, seed: int | None = None,
+                 rig_factory=None, idle_sample_time: float = 1e-3):
+        self.realtime = bool(realtime)
+        self.seed = 0 if seed is None else int(seed)
+        self.rig_factory = rig_factory or (lambda: ReferenceRig(seed=self.seed))
+        self.idle_ts = idle_sample_time
+        self._stop = threading.Event()
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            self.sock.bind((LOOPBACK, int(port)))
+        except OSError as exc:
+            self.sock.close()
+            raise OSError(f"rig-emulator: cannot listen on {LOOPBACK}:{port} ({exc.strerror})") from None
+        self.sock.listen(1)
+        self.port = self.sock.getsockname()[1]
+        self.thread = None
+        self.connections = 0
+        self.stats = {}
+        self.device = None
+
+    @property
+    def url(self) -> str:
+        return f"socket://{LOOPBACK}:{self.port}"
+
+    # ----- lifecycle -----
+    def start(self) -> "Emulator":
+        """Serve in a background thread (tests)."""
+        self.thread = threading.Thread(target=self.serve_forever, name=f"rig-emulator:{self.port}",
+                                       daemon=True)
+        self.thread.start()
+        return self
+
+    def stop(self, timeout: float = 5.0) -> None:
+        self._stop.set()
+        if self.thread is not None:
+            self.thread.join(timeout)
+        try:
+            self.sock.close()
+        except OSError:
+            pass
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False
+
+    def serve_forever(self) -> None:
+        try:
+            while not self._stop.is_set():
+                r, _, _ = select.select([self.sock], [], [], 0.05)
+                if not r:
+                    continue
+                try:
+                    conn, _ = self.sock.accept()
+                except OSError:
+                    break
+                self.connections += 1
+                try:
+                    self._session(conn)
+                finally:
+                    try:
+                        conn.close()
+                    except OSError:
+                        pass
+        finally:
+            try:
+                self.sock.close()
+            except OSError:
+                pass
+
+    # ----- one connection = one boot -----
+    def _session(self, conn: socket.socket) -> None:
+        conn.setblocking(False)
+        conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        dev = Device(SimulatedPendulum(self.rig_factory(), self.idle_ts), self.idle_ts)
+        self.device = dev
+        reader = P.FrameReader()
+        out = bytearray()
+        seq = [0]
+        replies = {}          # seq -> reply frame type/payload (a resent command is not re-run)
+        st = self.stats = {"crc_errors": 0, "frames_in": 0, "duplicates": 0, "dropped_out": 0,
+                           "overruns": 0}
+        t0 = time.monotonic()
+        dev_t0_wall = t0      # wall time matching dev.time for paced running
+
+        def emit(msg_type, payload=b"", stream=False):
+            if stream and len(out) > _OUT_LIMIT:
+                st["dropped_out"] += 1
+                return
+            seq[0] = (seq[0] + 1) & 0xFFFF
+            out.extend(P.encode(msg_type, seq[0], payload))
+
+        def reply(cmd_seq, err=None):
+            if err is None:
+                typ, body = P.ACK, cmd_seq.to_bytes(2, "little") + b"\0"
+            else:
+                typ, body = P.NAK, (cmd_seq.to_bytes(2, "little") + bytes([err.code])
+                                    + str(err).encode()[:400])
+            replies[cmd_seq] = (typ, body)
+            if len(replies) > 256:
+                replies.pop(next(iter(replies)))
+            emit(typ, body)
+
+        def handle(f: P.Frame, now: float) -> bool:
+            """One frame from the host; False: the client asked to shut the emulator down."""
+            nonlocal dev_t0_wall
+            st["frames_in"] += 1
+            dev.contact(now)
+            if f.type == P.HEARTBEAT:
+                return True
+            if f.type == P.HELLO:
+                emit(P.INFO, P.pack_info(dev.info()))
+                return True
+            if f.type == P.PING:
+                emit(P.PONG, f.payload[:8].ljust(8, b"\0") + dev.tick_count.to_bytes(4, "little"))
+                return True
+            if f.seq in replies:                       # a command sent again: answer, don't re-run
+                st["duplicates"] += 1
+                emit(*replies[f.seq])
+                return True
+            try:
+                if f.type == P.ARM:
+                    dev.arm(now, *P.unpack_arm(f.payload))
+                elif f.type == P.DISARM:
+                    dev.disarm()
+                elif f.type == P.ESTOP:
+                    dev.estop(1, "e-stop by the host")
+                elif f.type == P.RESET:
+                    dev.reset()
+                elif f.type == P.SET_VOLTAGE:
+                    dev.set_voltage(*P.unpack_setv(f.payload))
+                elif f.type == P.LOAD_CONTROLLER:
+                    A, B, C, D, y0 = P.unpack_controller(f.payload)
+                    dev.load_controller(A, B, C, D, y0)
+                elif f.type == P.START_EXPERIMENT:
+                    spec = P.unpack_start(f.payload)
+                    kind = spec.pop("kind")
+                    n = spec.pop("n_samples")
+                    spec["duration"] = n * spec["sample_time"]
+                    exp = Experiment(kind, **{k: v for k, v in spec.items()}) if kind != "closed_loop" \
+                        else _closed(spec, dev)
+                    dev.start(exp)
+                    dev_t0_wall = now - dev.time
+                elif f.type == P.STOP_EXPERIMENT:
+                    dev.stop()
+                elif f.type == P.RESEND:
+                    if len(f.payload) != 6:
+                        raise P.ProtocolError("RESEND payload must be 6 bytes")
+                    k0 = int.from_bytes(f.payload[:4], "little")
+                    count = int.from_bytes(f.payload[4:], "little")
+                    for s in dev.resend(k0, min(count, 1000)):
+                        emit(P.SAMPLE, P.pack_sample(s))
+                    return True
+                elif f.type == P.SIM_PLACE:
+                    if len(f.payload) != 1 or f.payload[0] not in P.EQUILIBRIA:
+                        raise P.ProtocolError("SIM_PLACE payload must be one equilibrium code")
+                    dev.place(P.EQUILIBRIA[f.payload[0]])
+                elif f.type == P.SHUTDOWN:
+                    dev.disarm()
+                    reply(f.seq)
+                    return False
+                else:
+                    raise DeviceError(1, f"unknown message type 0x{f.type:02x}")
+            except DeviceError as exc:
+                reply(f.seq, exc)
+                return True
+            except (P.ProtocolError, ValueError, TypeError) as exc:
+                reply(f.seq, DeviceError(2, f"bad payload for "
+                                            f"{P.NAMES.get(f.type, hex(f.type))}: {exc}"))
+                return True
+            reply(f.seq)
+            return True
+
+        def tick(now):
+            s = dev.tick(now)
+            emit(P.SAMPLE, P.pack_sample(s), stream=not (s.k >= 0 and not self.realtime))
+            for code, msg in dev.events:
+                emit(P.FAULT, bytes([code]) + dev.tick_count.to_bytes(4, "little") + msg.encode()[:400])
+            dev.events.clear()
+            end = dev.pop_end()
+            if end is not None:
+                emit(P.EXP_END, end.n_samples.to_bytes(4, "little") + bytes([end.reason, end.fault]))
+                # keep the fault text available for the host: FAULT frames were sent above
+
+        alive = True
+        try:
+            while alive and not self._stop.is_set():
+                now = time.monotonic()
+                fast = dev.running and not self.realtime and dev.exp.kind != "host_loop"
+                if fast:
+                    wait = 0.0
+                else:
+                    due = dev_t0_wall + dev.time
+                    wait = max(0.0, min(0.02, due - now))
+                wl = [conn] if out else []
+                r, w, _ = select.select([conn], wl, [], wait)
+                if r:
+                    try:
+                        data = conn.recv(65536)
+                    except (BlockingIOError, InterruptedError):
+                        data = None
+                    except OSError:
+                        data = b""
+                    if data == b"":
+                        dev.estop(5, "host disconnected")
+                        return
+                    if data:
+                        reader.feed(data)
+                        now = time.monotonic()
+                        for f in reader.frames():
+                            if not handle(f, now):
+                                alive = False
+                        st["crc_errors"] = reader.crc_errors
+                if out:
+                    try:
+                        n = conn.send(out)
+                        del out[:n]
+                    except (BlockingIOError, InterruptedError):
+                        pass
+                    except OSError:
+                        dev.estop(5, "host disconnected")
+                        return
+                now = time.monotonic()
+                if dev.running and not self.realtime and dev.exp.kind != "host_loop":
+                    if len(out) < _OUT_LIMIT:
+                        for _ in range(_FAST_BATCH):
+                            tick(now)
+                            if not dev.running:
+                                break
+                    dev_t0_wall = now - dev.time
+                else:
+                    behind = 0
+                    while dev_t0_wall + dev.time <= now:
+                        tick(now)
+                        behind += 1
+                        if behind > 200:          # far behind the wall clock: skip, count it
+                            st["overruns"] += 1
+                            dev_t0_wall = now - dev.time
+                            break
+            # flush the last replies (SHUTDOWN's ACK)
+            end_t = time.monotonic() + 1.0
+            conn.setblocking(True)
+            conn.settimeout(1.0)
+            while out and time.monotonic() < end_t:
+                try:
+                    n = conn.send(out)
+                    del out[:n]
+                except OSError:
+                    break
+            if not alive:
+                self._stop.set()
+        finally:
+            dev.disarm()
+
+
+def _closed(spec: dict, dev: Device) -> Experiment:
+    from .experiment import DiscreteController
+    import numpy as np
+    if dev.controller is None:
+        raise DeviceError(8, "START refused: closed loop without a loaded controller")
+    c = dev.controller
+    c = DiscreteController(c.A, c.B, c.C, c.D, c.y0, spec["sample_time"], "K")
+    dev.controller = c
+    return Experiment("closed_loop", controller=c, **spec)
+
+
+def serve(port: int, realtime: bool = False, seed: int | None = None) -> None:
+    """Serve the emulator on 127.0.0.1:``port`` until Ctrl-C or a client's SHUTDOWN."""
+    emu = Emulator(port, realtime=realtime, seed=seed)
+    print(f"rig-emulator: listening on {emu.url} ({'real time' if realtime else 'fast'}, "
+          f"seed {emu.seed}); Ctrl-C to stop", flush=True)
+    try:
+        emu.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        emu.stop()
+        print("rig-emulator: stopped", flush=True)
