@@ -205,9 +205,9 @@ class ReferenceRig:
 
 SECTION_II_PLAN = (
     # (file stem, kind, keyword arguments): the open-loop experiments of Sect. II at down-down
-    ("step_long", "step", {"amplitude": 2.0, "sample_time": 1e-3, "duration": 4.0, "t_step": 0.1}),
+    ("step_long", "step", {"amplitude": 2.0, "sample_time": 1e-3, "duration": 3.0, "t_step": 0.1}),
     ("step_fast", "step", {"amplitude": 8.0, "sample_time": 2e-5, "duration": 0.04, "t_step": 0.002}),
-    ("sine_50", "sine", {"amplitude": 2.0, "frequency": 50.0, "sample_time": 1e-3, "duration": 2.0}),
+    ("sine_50", "sine", {"amplitude": 2.0, "frequency": 50.0, "sample_time": 1e-3, "duration": 1.5}),
     ("sine_300", "sine", {"amplitude": 5.0, "frequency": 300.0, "sample_time": 1e-4, "duration": 0.2}),
     ("sine_1500", "sine", {"amplitude": 5.0, "frequency": 1500.0, "sample_time": 5e-5, "duration": 0.1}),
     ("sine_2000", "sine", {"amplitude": 5.0, "frequency": 2000.0, "sample_time": 5e-5, "duration": 0.1}),

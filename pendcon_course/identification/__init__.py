@@ -1,0 +1,13 @@
+"""Identification and diagnosis (Sect. II of the paper): what the nominal simulation gets wrong in the
+recorded data, which cause explains it, the fitted model extension and the gain.
+
+>>> from pendcon_course.identification import diagnose   # diagnose(records) -> Diagnosis
+
+Modules: :mod:`.comparison` (NRMSE fit), :mod:`.frequency` (lock-in, Welch), :mod:`.residuals`
+(correlation tests), :mod:`.candidates` (the catalogue, output-error fits), :mod:`.selection`
+(held-out misfit, AIC, significance), :mod:`.diagnosis` (the whole procedure), :mod:`.report_part`
+(its part of ``report``), :mod:`.regenerate` (rewrites ``data/`` and the identified extension).
+"""
+from .diagnosis import Diagnosis, diagnose
+
+__all__ = ["Diagnosis", "diagnose"]

@@ -1,0 +1,281 @@
+"""The diagnosis: compare the nominal simulation with every recorded file, name what it gets wrong,
+fit the extension for that cause and measure the gain (CONTRACT ``diagnose``).
+
+Steps (each in its own module):
+
+1. :mod:`.comparison`: simulate the nominal plant with every file's input; NRMSE fit per file;
+2. :mod:`.frequency`: measured / simulated ratios at the sine frequencies (lock-in) and over the
+   broadband records (Welch), on the fit segments only; they seed the candidates' fits;
+3. :mod:`.candidates`: every candidate fitted by output error on the fit segments;
+4. :mod:`.selection`: validation misfit, AIC and a significance test decide;
+5. :mod:`.residuals`: whiteness and input-independence of what the chosen model leaves.
+
+Only open-loop records (step, sine, chirp, free) enter the identification: an open-loop simulation of
+a closed-loop log from its recorded ``u`` says nothing reliable about the plant (the loop is open in
+the simulation, and at up-up the open loop is unstable). They still get a fit before/after.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..plant import Plant
+from . import selection as sel
+from .candidates import CANDIDATES, fit_candidate
+from .comparison import measured, record_fit, simulate_record
+from .frequency import amplitude_error_db, lockin_ratio, welch_ratio
+from .residuals import autocorrelation_test, cross_correlation_test
+
+__all__ = ["Diagnosis", "diagnose", "OPEN_LOOP", "FAST_SAMPLE_TIME"]
+
+OPEN_LOOP = ("step", "sine", "chirp", "free")
+FAST_SAMPLE_TIME = 1e-4
+"""[s] records sampled at least this fast carry the high-frequency information (resonance); slower
+ones the low-frequency information (friction)."""
+
+
+def _r(x, nd=4):
+    return None if x is None else float(f"{x:.{nd}g}")
+
+
+@dataclass
+class Diagnosis:
+    """The result of :func:`diagnose`.
+
+    ``cause``, ``parameters``, ``fit_before``, ``fit_after`` (per record path, %), ``candidates``
+    (every candidate tried, best first, with its fitted parameters and validation misfit),
+    ``evidence``: the CONTRACT's JSON (:meth:`to_json`). The rest is detail for the notebook and the
+    report: per-channel fits, scores, the amplitude errors at each sine frequency before/after [dB],
+    residual tests of the chosen model, the fitted plants and the time it took [s].
+    """
+
+    cause: str
+    parameters: dict
+    fit_before: dict
+    fit_after: dict
+    candidates: list
+    evidence: str
+    channel_fits: dict = field(default_factory=dict)     # path -> {"before": {...}, "after": {...}}
+    nominal_score: dict = field(default_factory=dict)
+    scores: dict = field(default_factory=dict)            # cause -> selection.Score
+    amplitude_errors: dict = field(default_factory=dict)  # path -> {"omega", "before_db", "after_db"}
+    residual_tests: dict = field(default_factory=dict)    # path -> {"auto": ..., "cross": ...}
+    ties: list = field(default_factory=list)
+    plants: dict = field(default_factory=dict)            # cause -> fitted Plant
+    simulations: dict = field(default_factory=dict)       # "nominal"/cause -> [(N, 2) per record]
+    elapsed: float = 0.0
+    n_sim: dict = field(default_factory=dict)             # cause -> simulations its fit took
+
+    @property
+    def plant(self) -> Plant:
+        """The model the diagnosis ends with (nominal for ``none`` / ``unexplained``)."""
+        return self.plants.get(self.cause, self.plants.get("nominal", Plant.nominal()))
+
+    def to_json(self) -> dict:
+        """Exactly the CONTRACT's object: cause, parameters, fit_before, fit_after, candidates,
+        evidence."""
+        return {"cause": self.cause, "parameters": dict(self.parameters),
+                "fit_before": dict(self.fit_before), "fit_after": dict(self.fit_after),
+                "candidates": [dict(c) for c in self.candidates], "evidence": self.evidence}
+
+    def text(self) -> str:
+        """A human-readable report."""
+        lines = [f"diagnosis: {self.cause}"]
+        if self.parameters:
+            lines.append("parameters: " + ", ".join(f"{k} = {v:.4g}" for k, v in self.parameters.items()))
+        lines.append(f"evidence: {self.evidence}")
+        lines.append("")
+        lines.append(f"{'file':28s} {'fit before %':>12s} {'fit after %':>12s}")
+        for p in self.fit_before:
+            b, a = self.fit_before[p], self.fit_after[p]
+            lines.append(f"{p:28s} {_fmtp(b):>12s} {_fmtp(a):>12s}")
+        if self.amplitude_errors:
+            lines.append("")
+            lines.append("amplitude error measured - simulated at the sine frequencies [dB]:")
+            for p, e in self.amplitude_errors.items():
+                lines.append(f"  {p:26s} {e['omega']:7.0f} rad/s  before {e['before_db']:+6.1f}  "
+                             f"after {e['after_db']:+6.1f}")
+        lines.append("")
+        lines.append("candidates (held-out misfit in noise variances; nominal "
+                     f"{self.nominal_score.get('misfit', float('nan')):.3g}):")
+        for c in self.candidates:
+            s = self.scores.get(c["cause"], {})
+            par = ", ".join(f"{k} = {v:.4g}" for k, v in c["parameters"].items())
+            lines.append(f"  {c['cause']:13s} misfit {c['score']:10.4g}  z {s.get('z', float('nan')):9.3g}"
+                         f"  AIC {s.get('aic', float('nan')):11.5g}  {par}")
+        if self.residual_tests:
+            lines.append("")
+            lines.append("residual tests of the final model (delta channel, 99 % bounds):")
+            for p, rt in self.residual_tests.items():
+                a, x = rt["auto"], rt["cross"]
+                lines.append(f"  {p:26s} whiteness {'pass' if a.passed else 'FAIL'} "
+                             f"({100 * a.outside:.0f} % of lags outside +-{a.bound:.3f});  input "
+                             f"{'pass' if x.passed else 'FAIL'} ({100 * x.outside:.0f} % outside "
+                             f"+-{x.bound:.3f})")
+        lines.append(f"({self.elapsed:.1f} s)")
+        return "\n".join(lines)
+
+
+def _fmtp(v):
+    return "n/a" if v is None else f"{v:.1f}"
+
+
+def _key(rec, seen):
+    k = rec.path
+    if k in seen:
+        k = f"{k}#{sum(1 for s in seen if s.split('#')[0] == rec.path)}"
+    seen.add(k)
+    return k
+
+
+def _ratio_points(recs, ysims, nfits):
+    """Frequency-domain ratio points (omega, measured/simulated, weight) from the fit segments."""
+    pts = []
+    for r, ys, nf in zip(recs, ysims, nfits):
+        y = measured(r)
+        if r.experiment == "sine":
+            a = int(0.3 * nf)  # skip the start-up transient
+            pts.append(lockin_ratio(r.t[a:nf], y[a:nf], ys[a:nf], r.meta["frequency"]))
+        elif r.experiment == "chirp":
+            w, R, coh, var = welch_ratio(y[:nf], ys[:nf], r.sample_time, nperseg=512)
+            ok = (coh > 0.6) & (w > 0)
+            pts.extend((wi, Ri, 1.0 / vi) for wi, Ri, vi in zip(w[ok], R[ok], var[ok]))
+    return pts
+
+
+def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Diagnosis:
+    """Diagnose what the nominal model gets wrong in ``records`` (list of :class:`~pendcon_course.
+    dataio.Record`); see the module docstring. ``plant``: the nominal model (default
+    :meth:`Plant.nominal`). ``max_nfev``: iterations allowed to each output-error fit."""
+    t0 = time.perf_counter()
+    if not records:
+        raise ValueError("diagnose needs at least one record")
+    plant = plant or Plant.nominal()
+    seen = set()
+    keys = [_key(r, seen) for r in records]
+    y_all = [measured(r) for r in records]
+    nom_all = [simulate_record(plant, r) for r in records]
+    idx = [i for i, r in enumerate(records) if r.experiment in OPEN_LOOP]
+    recs = [records[i] for i in idx]
+    ym = [y_all[i] for i in idx]
+    ynom = [nom_all[i] for i in idx]
+    sig = [np.array([sel.noise_sigma(y[:, 0]), sel.noise_sigma(y[:, 1])]) for y in ym]
+    nfit = [sel.split(len(r)) for r in recs]
+    diag = Diagnosis("unexplained", {}, {}, {}, [], "", plants={"nominal": plant},
+                     simulations={"nominal": nom_all})
+    if not recs:
+        for k, r, ys in zip(keys, records, nom_all):
+            f = record_fit(r, ys)["mean"]
+            diag.fit_before[k] = diag.fit_after[k] = _r(f)
+        diag.evidence = ("No open-loop record (step, sine, chirp, free) was given: the diagnosis needs "
+                         "one, so nothing can be said about the plant.")
+        diag.elapsed = time.perf_counter() - t0
+        return diag
+    nominal = sel.score(ym, ynom, ynom, sig, nfit, 0)
+    points = _ratio_points(recs, ynom, nfit)
+    fits, scored, sims = {}, {}, {}
+    # records where the nominal model predicts a visible response (RMS above the noise) inform the
+    # low-frequency candidates; the resonance needs the fast-sampled ones, friction the slow ones
+    visible = [j for j in range(len(recs)) if np.all(np.std(ynom[j][:nfit[j]], axis=0) > sig[j])
+               or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * sig[j])]
+    for cand in CANDIDATES:
+        use = [j for j, r in enumerate(recs) if _uses(cand.records, r)
+               and (cand.records == "fast" or j in visible)]
+        use = use or list(range(len(recs)))
+        nfev = max_nfev if len(cand.names) > 1 else max(3, max_nfev // 2)
+        fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
+                           [nfit[j] for j in use], points, max_nfev=nfev)
+        diag.n_sim[cand.cause] = fr.n_sim
+        ys = [simulate_record(fr.plant, r) for r in recs]
+        fits[cand.cause], sims[cand.cause] = fr, ys
+        scored[cand.cause] = sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
+    cause, ranking, ties = sel.decide(nominal, scored)
+    diag.cause, diag.ties, diag.scores, diag.nominal_score = cause, ties, scored, nominal
+    diag.plants.update({c: f.plant for c, f in fits.items()})
+    if cause in fits:
+        diag.parameters = {k: _r(v, 5) for k, v in fits[cause].parameters.items()}
+    diag.candidates = [{"cause": c, "parameters": {k: _r(v, 5) for k, v in fits[c].parameters.items()},
+                        "score": _r(scored[c]["misfit"], 5)} for c in ranking]
+    # fit before / after on every record (closed-loop ones simulated with the final plant too)
+    final = fits[cause].plant if cause in fits else plant
+    for i, (k, r) in enumerate(zip(keys, records)):
+        ys_after = nom_all[i] if final is plant else (
+            sims[cause][idx.index(i)] if i in idx else simulate_record(final, r))
+        diag.simulations.setdefault("final", []).append(ys_after)
+        fb, fa = record_fit(r, nom_all[i]), record_fit(r, ys_after)
+        diag.fit_before[k], diag.fit_after[k] = _r(fb["mean"]), _r(fa["mean"])
+        diag.channel_fits[k] = {"before": fb, "after": fa}
+        if r.experiment == "sine":
+            a = int(0.2 * len(r))
+            w = r.meta["frequency"]
+            diag.amplitude_errors[k] = {
+                "omega": w, "before_db": amplitude_error_db(r.t[a:], y_all[i][a:], nom_all[i][a:], w),
+                "after_db": amplitude_error_db(r.t[a:], y_all[i][a:], ys_after[a:], w)}
+        if r.experiment in OPEN_LOOP:
+            e = y_all[i][:, 1] - ys_after[:, 1]
+            diag.residual_tests[k] = {"auto": autocorrelation_test(e), "cross": cross_correlation_test(e, r.u)}
+    diag.simulations.update(sims)
+    diag.evidence = _evidence(diag, nominal, scored, ranking, ties, fits, keys, records)
+    diag.elapsed = time.perf_counter() - t0
+    return diag
+
+
+def _uses(which, rec):
+    if which == "fast":
+        return rec.sample_time <= FAST_SAMPLE_TIME * (1 + 1e-9)
+    if which == "slow":
+        return rec.sample_time > FAST_SAMPLE_TIME * (1 + 1e-9)
+    return True
+
+
+_WORDS = {"resonance": "a lightly damped resonance H(s) at the plant input",
+          "delay": "an input delay", "actuator_lag": "an extra first-order lag in the actuator",
+          "gain": "an input gain error", "friction": "different friction on joint 1"}
+
+
+def _par_text(cause, p):
+    if cause == "resonance":
+        return f"omega = {p['omega']:.0f} rad/s, d = {p['damping']:.3f}, k = {p['k']:.0f}"
+    if cause == "delay":
+        return f"tau = {1e3 * p['tau']:.2f} ms"
+    if cause == "actuator_lag":
+        return f"T = {1e3 * p['T']:.2f} ms"
+    if cause == "gain":
+        return f"factor = {p['factor']:.3f}"
+    if cause == "friction":
+        return f"r_c = {p['r_c']:.4g} N m, r_v = {p['r_v']:.4g} N m s/rad"
+    return ""
+
+
+def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
+    m0 = nominal["misfit"]
+    cause = diag.cause
+    if cause == "none":
+        b = ranking[0]
+        return (f"The nominal model explains the held-out data within the noise (misfit {m0:.2g} noise "
+                f"variances); no candidate improves it materially (best: {b}, {scored[b]['misfit']:.2g}).")
+    if cause == "unexplained":
+        b = ranking[0]
+        return (f"The nominal model leaves a held-out misfit of {m0:.3g} noise variances and no candidate "
+                f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
+                f"outside the catalogue.")
+    s = scored[cause]
+    head = ""
+    if cause == "resonance" and diag.amplitude_errors:
+        k, e = max(diag.amplitude_errors.items(), key=lambda kv: kv[1]["before_db"])
+        head = (f"At {e['omega']:.0f} rad/s ({k}) the measured amplitude is {e['before_db']:.0f} dB above "
+                f"the nominal simulation, which predicts almost nothing there. ")
+    txt = (head + f"The data show {_WORDS[cause]} ({_par_text(cause, fits[cause].parameters)}): it lowers "
+           f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} noise variances (z = {s['z']:.0f}).")
+    if ties:
+        t = ties[0]
+        txt += (f" {t.replace('_', ' ')} ({_par_text(t, fits[t].parameters)}, misfit "
+                f"{scored[t]['misfit']:.3g}) explains the data equally well: through the encoders the two "
+                f"look alike, and a faster or higher-frequency experiment is needed to tell them apart.")
+    else:
+        nxt = [c for c in ranking if c != cause]
+        if nxt:
+            txt += f" The next best candidate, {nxt[0].replace('_', ' ')}, reaches only {scored[nxt[0]]['misfit']:.3g}."
+    return txt
