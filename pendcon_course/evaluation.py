@@ -38,6 +38,8 @@ Definitions (stated once, used for every controller):
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import control as ct
 import numpy as np
 from scipy.optimize import linear_sum_assignment, minimize_scalar
@@ -76,10 +78,18 @@ def evaluation_plants(config: str = "double", params: PlantParameters = NOMINAL)
             "spring": Plant.extended("spring", params, res)}
 
 
+@lru_cache(maxsize=64)
+def _linear(plant: Plant) -> ct.StateSpace:
+    return plant.linear("up-up")
+
+
 def lti(plant) -> ct.StateSpace:
-    """The linear plant u -> (delta, phi) of a :class:`Plant` (at up-up) or a StateSpace as given."""
+    """The linear plant u -> (delta, phi) of a :class:`Plant` (at up-up) or a StateSpace as given.
+
+    Plants are frozen dataclasses, so their linearisation is cached (the evaluation of ~10
+    controllers and the slider callbacks reuse it)."""
     if isinstance(plant, Plant):
-        return plant.linear("up-up")
+        return _linear(plant)
     if isinstance(plant, ct.StateSpace):
         if plant.ninputs != 1 or plant.noutputs != 2:
             raise ValueError(f"plant must map u to (delta, phi): got {plant.ninputs} inputs, "

@@ -18,6 +18,8 @@ what :func:`differentiator_controller` builds.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import control as ct
 import numpy as np
 
@@ -53,13 +55,19 @@ def check_positive(name: str, value, allow_zero: bool = False) -> float:
     return v
 
 
+@lru_cache(maxsize=32)
+def _design_plant(config: str, params: PlantParameters) -> ct.StateSpace:
+    return up_up(params, config)
+
+
 def augmented_plant(config: str = "double", params: PlantParameters = NOMINAL):
     """(A_a, B_a, G): the design plant with the integrator state ``xi`` appended.
 
-    ``A_a`` is 5x5 over (phi, phi_dot, psi, psi_dot, xi), ``B_a`` 5x1; ``G`` the mechanics StateSpace.
+    ``A_a`` is 5x5 over (phi, phi_dot, psi, psi_dot, xi), ``B_a`` 5x1; ``G`` the mechanics StateSpace
+    (cached per configuration and parameter set: both are immutable).
     """
     check_config(config)
-    g = up_up(params, config)
+    g = _design_plant(config, params)
     A = np.zeros((5, 5))
     A[:4, :4] = g.A
     A[4, 0] = -1.0                     # xi_dot = phi0 - phi with phi0 = 0

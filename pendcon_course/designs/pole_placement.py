@@ -18,12 +18,14 @@ rank B = 1). The result is checked: the eigenvalues of A_a + B_a F must equal th
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..controller import Design
 from ..linearize import pole_zero_structure
 from ..parameters import NOMINAL, PlantParameters
-from ._common import augmented_plant, check_positive, differentiator_controller, paper_gains
+from ._common import augmented_plant, check_config, check_positive, differentiator_controller, paper_gains
 
 __all__ = ["pole_placement", "requested_poles", "ackermann"]
 
@@ -31,9 +33,15 @@ __all__ = ["pole_placement", "requested_poles", "ackermann"]
 def requested_poles(lam: float = 0.5, config: str = "double", params: PlantParameters = NOMINAL):
     """The paper's five closed-loop poles [rad/s] for a factor ``lam`` (lambda)."""
     lam = check_positive("lambda", lam)
-    pz = pole_zero_structure(params, config)
+    pz = _pole_zero(config, params)
     w1, w2 = pz.omega_1, pz.omega_2
     return np.array([-lam * w1, -lam * w1, -lam * w2, -lam * w2, -min(w1, w2)])
+
+
+@lru_cache(maxsize=32)
+def _pole_zero(config, params):
+    check_config(config)
+    return pole_zero_structure(params, config)
 
 
 def ackermann(A, B, poles) -> np.ndarray:

@@ -1,0 +1,118 @@
+"""The Sect. III figures (matplotlib), shared by the report and the notebooks.
+
+Curve 1 is the closed-loop log in ``data/`` (synthesized by the reference rig, see
+``data/CLOSED_LOOP.md``), curve 2 the course's simulation (nominal parameters plus the identified
+IdHFDyn, noise-free) of the same experiment, as in the paper's figures.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..dataio import load
+from ..evaluation import disturbance_response, evaluation_plants
+from .experiments import (BOUNDARY, SIGMA_W_GRID, linear_initial_response, sigma_w_tradeoff,
+                          tilted_run)
+from .h2 import h2
+from .lq import lq
+from .pole_placement import pole_placement
+from .recordings import DATA_DIR
+
+__all__ = ["load_recording", "fig_3_1", "fig_3_2", "fig_sigma_w"]
+
+
+def load_recording(name: str, data_dir: str = DATA_DIR):
+    """The record ``data/closed_loop_<name>.csv``, or None when it is not there."""
+    path = os.path.join(data_dir, f"closed_loop_{name}.csv")
+    return load(path) if os.path.exists(path) else None
+
+
+def _new(nrows, ncols, size):
+    import matplotlib.pyplot as plt
+    return plt.subplots(nrows, ncols, figsize=size, constrained_layout=True)
+
+
+def fig_3_1(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80):
+    """Fig. 3.1: the pole placement at the stability boundary (lambda = 0.7, gamma = 0.05)."""
+    plants = evaluation_plants()
+    K = pole_placement(**BOUNDARY).K
+    sim = tilted_run(K, plants["extended"], t_final=8.0)
+    rec = load_recording("pole_placement_boundary", data_dir)
+    tl, phil, _ = linear_initial_response(K, plants["extended"], t_final=0.5)
+    fig, ax = _new(3, 1, (7.5, 7.5))
+    if rec is not None:
+        ax[0].plot(rec.t, rec.phi - np.pi, lw=0.8, label="1: reference rig (log)")
+    ax[0].plot(sim.t, sim.phi - np.pi, lw=0.8, label="2: simulation (tilt 0.01 rad)")
+    ax[0].set_ylabel("phi - pi [rad]")
+    ax[0].set_title(f"Pole placement lambda = {BOUNDARY['lam']}, gamma = {BOUNDARY['gamma']} with IdHFDyn: "
+                    "the nonlinear loop stays up", fontsize=9)
+    ax[0].legend(fontsize=8, loc="upper right")
+    win = (sim.t >= 3.0) & (sim.t <= 3.2)
+    if rec is not None:
+        w1 = (rec.t >= 3.0) & (rec.t <= 3.2)
+        ax[1].step(rec.t[w1], rec.u[w1], where="post", lw=0.8, label="1: reference rig")
+    ax[1].step(sim.t[win], sim.u_sat[win], where="post", lw=0.8, label="2: simulation (after the limit)")
+    ax[1].axhline(10, color="k", lw=0.5, ls=":")
+    ax[1].axhline(-10, color="k", lw=0.5, ls=":")
+    ax[1].set_ylabel("u [V]")
+    ax[1].set_xlabel("t [s] (200 ms window, 1 ms samples)")
+    ax[1].legend(fontsize=8, loc="upper right")
+    ax[2].semilogy(tl, np.abs(phil) + 1e-12, lw=0.8, color="C3")
+    ax[2].set_ylabel("|phi - pi| [rad]")
+    ax[2].set_xlabel("t [s]")
+    ax[2].set_title("the linearised closed loop from the same tilt diverges", fontsize=9)
+    if path:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def fig_3_2(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80, t_final: float = 8.0):
+    """Fig. 3.2: the 6 V input disturbance, pole placement (dashed), LQ (dotted) and H2 (solid)."""
+    ext = evaluation_plants()["extended"]
+    fig, ax = _new(2, 1, (7.5, 6.0))
+    styles = {"pole_placement": "--", "lq": ":", "h2": "-"}
+    for name, design in (("pole_placement", pole_placement()), ("lq", lq()), ("h2", h2())):
+        sim = disturbance_response(design.K, ext, d=6.0, t_final=t_final)
+        rec = load_recording(name, data_dir)
+        ls = styles[name]
+        if rec is not None:
+            ax[0].plot(rec.t, rec.phi - np.pi, ls, color="C0", lw=0.9, label=f"{name} 1: rig")
+            ax[1].plot(rec.t, rec.u, ls, color="C0", lw=0.6)
+        ax[0].plot(sim.t, sim.phi - np.pi, ls, color="C1", lw=0.9, label=f"{name} 2: simulation")
+        ax[1].plot(sim.t, sim.u, ls, color="C1", lw=0.6)
+    ax[0].set_ylabel("phi - pi [rad]")
+    ax[0].set_ylim(-1.05, 1.05)
+    ax[0].set_title("6 V input disturbance: dashed pole placement (falls), dotted LQ, solid H2", fontsize=9)
+    ax[0].legend(fontsize=7, ncol=3, loc="lower right")
+    ax[1].set_ylabel("u (commanded, incl. d) [V]")
+    ax[1].set_ylim(-25, 25)
+    ax[1].set_xlabel("t [s]")
+    if path:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def fig_sigma_w(path: str | None = None, sigmas=SIGMA_W_GRID, dpi: int = 80, rows=None):
+    """The sigma_w trade-off: IdHFDyn sensitivity and Nyquist distance against sigma_w."""
+    rows = sigma_w_tradeoff(sigmas) if rows is None else rows
+    s = np.array([r["sigma_w"] for r in rows])
+    fig, ax = _new(1, 2, (9.0, 3.4))
+    res = np.array([r["resonance_pole_real"] for r in rows])
+    ax[0].semilogx(s, res, "o-")
+    ax[0].axhline(0, color="k", lw=0.6)
+    ax[0].set_xlabel("sigma_w [N^2 m^2 s]")
+    ax[0].set_ylabel("Re of the resonance pole [1/s]")
+    ax[0].set_title("with IdHFDyn: > 0 is unstable", fontsize=9)
+    ax[1].semilogx(s, [r["nyquist_distance"] for r in rows], "o-", label="min |1 + L_i| (nominal)")
+    peak = [r.get("peak_phi", np.nan) if r.get("survives") else np.nan for r in rows]
+    ax[1].semilogx(s, peak, "s--", label="peak |phi - pi| at 6 V [rad]")
+    fell = [r["sigma_w"] for r in rows if r.get("survives") is False]
+    if fell:
+        ax[1].plot(fell, np.zeros(len(fell)), "kx", label="falls at 6 V")
+    ax[1].set_xlabel("sigma_w [N^2 m^2 s]")
+    ax[1].legend(fontsize=7)
+    ax[1].set_title("small sigma_w: Nyquist curve nears -1", fontsize=9)
+    if path:
+        fig.savefig(path, dpi=dpi)
+    return fig
