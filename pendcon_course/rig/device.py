@@ -328,11 +328,14 @@ class Device:
             elif exp.kind == "closed_loop":
                 c = exp.controller
                 e = np.array([delta_c * self.res, phi_c * self.res]) - c.y0
-                uc = float((c.C @ self.xk)[0] + (c.D @ e)[0]) if c.nstates else float((c.D @ e)[0])
+                with np.errstate(all="ignore"):      # a diverging controller is caught below
+                    uc = (float((c.C @ self.xk)[0] + (c.D @ e)[0]) if c.nstates
+                          else float((c.D @ e)[0]))
+                    if math.isfinite(uc):
+                        self.xk = c.A @ self.xk + c.B @ e
                 if not math.isfinite(uc):
-                    self.estop(4, f"controller output {uc} at sample {self.k}")
+                    self.estop(4, f"controller output {uc} at sample {self.k} (not finite)")
                 else:
-                    self.xk = c.A @ self.xk + c.B @ e
                     d = disturbance(exp, self.k)
                     u = uc + d
             elif exp.kind == "host_loop":

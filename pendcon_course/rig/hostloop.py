@@ -32,7 +32,7 @@ def delay_margin(K, plant: Plant | None = None, equilibrium: str = "up-up",
     Raises ValueError when the closed loop is unstable without any delay.
     """
     plant = plant or Plant.nominal()
-    G = plant.linear(equilibrium)
+    G = plant.linear(equilibrium, viscous=True)   # with viscous friction: hanging is stable
     K = ct.ss(K)
     if not K.isctime():
         raise ValueError("delay_margin: give the continuous-time controller")

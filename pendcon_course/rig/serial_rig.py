@@ -246,11 +246,14 @@ class SerialRig(Rig):
         u = self._check_u(u)
         self._command(P.SET_VOLTAGE, P.pack_setv(u, -1))
 
-    def read(self, timeout: float = 1.0) -> Measurement:
+    def read(self, timeout: float = 1.0, fresh: bool = False) -> Measurement:
+        """The newest measurement; ``fresh=True`` waits for one taken after this call."""
         self.info()
-        deadline = time.monotonic() + timeout
+        t_call = time.monotonic()
+        deadline = t_call + timeout
         with self._cv:
-            while self._last is None and self._error is None and time.monotonic() < deadline:
+            while ((self._last is None or (fresh and self._last_wall <= t_call))
+                   and self._error is None and time.monotonic() < deadline):
                 self._cv.wait(0.01)
             if self._last is None:
                 raise RigError(f"{self.url}: no measurement received"
@@ -259,7 +262,7 @@ class SerialRig(Rig):
                                            time.monotonic() - self._last_wall)
 
     def status(self) -> Status:
-        m = self.read()
+        m = self.read(fresh=True)
         return Status(m.armed, m.fault, m.watchdog, bool(m.flags & P.FLAG["running"]))
 
     def place(self, equilibrium: str) -> None:

@@ -1,0 +1,63 @@
+"""Shared pieces of the rig tests: a hard per-test time limit, back ends, controllers."""
+import contextlib
+import signal
+import threading
+
+import control as ct
+import numpy as np
+import pytest
+
+from pendcon_course.rig import connect
+from pendcon_course.rig.emulator import Emulator
+
+
+class TestTimeout(Exception):
+    pass
+
+
+@contextlib.contextmanager
+def time_limit(seconds):
+    """Fail (never hang) when the body takes longer than ``seconds`` (main thread, POSIX)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def fire(signum, frame):
+        raise TestTimeout(f"test exceeded its {seconds} s limit")
+
+    old = signal.signal(signal.SIGALRM, fire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+@pytest.fixture(autouse=True)
+def _limit():
+    with time_limit(45):
+        yield
+
+
+@pytest.fixture(scope="module")
+def emulator():
+    emu = Emulator(0, seed=3).start()
+    yield emu
+    emu.stop()
+
+
+def open_rig(kind, emulator, **kw):
+    if kind == "sim":
+        return connect(seed=3, **kw).open()
+    return connect(emulator.url, timeout=2.0, **kw).open()
+
+
+def stabilising_controller():
+    from tests.conftest import make_state_feedback_controller
+    return make_state_feedback_controller(0.5, 0.05)
+
+
+def diverging_controller():
+    """A controller whose state overflows to inf within ~1 s at 1 kHz while its output stays ~0."""
+    return ct.ss([[5000.0]], [[1.0, 1.0]], [[1e-300]], [[0.0, 0.0]])
