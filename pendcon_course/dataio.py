@@ -204,12 +204,9 @@ def load(path) -> Record:
         if h not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS:
             if not h:
                 _fail(path, "empty column name in the header", hline)
-            try:
-                float(h)
+            if _isfloat(h):  # (DataError is a ValueError: test first, then fail outside any try)
                 _fail(path, "no header line: expected column names like 't,u,phi,delta', got numbers",
                       hline)
-            except ValueError:
-                pass
             _fail(path, f"unknown column '{h}' (allowed: {', '.join(REQUIRED_COLUMNS + OPTIONAL_COLUMNS)})",
                   hline)
         seen.add(h)

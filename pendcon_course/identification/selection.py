@@ -22,7 +22,10 @@ might be. Otherwise a candidate is *accepted* when it is significant, better tha
 validation misfit by at least :data:`MIN_RELATIVE_GAIN` (a relevance threshold: with ten thousand samples
 a statistically significant but practically irrelevant improvement is easy to find, e.g. a gain that
 absorbs one per cent of unmodelled inertia). The best accepted candidate by validation misfit is the
-diagnosis; without one, ``unexplained``. Two accepted candidates whose validation misfits differ by less than
+diagnosis; without one, ``unexplained``. To *explain* the data a candidate must also leave at most
+:data:`EXPLAINED_MISFIT` noise variances (residual RMS about 3.5 noise standard deviations): one that
+only halves a gross misfit (a gain absorbing part of a 40 % mass error, say) is a partial fit of the
+wrong cause, and the report says ``unexplained`` and names it as the best it found. Two accepted candidates whose validation misfits differ by less than
 :data:`TIE_RATIO` are reported as explaining the data equally well.
 """
 from __future__ import annotations
@@ -30,12 +33,13 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["FIT_FRACTION", "Z_SIGNIFICANT", "MIN_RELATIVE_GAIN", "NONE_MISFIT", "TIE_RATIO",
-           "noise_sigma", "split", "Score", "score", "decide"]
+           "EXPLAINED_MISFIT", "noise_sigma", "split", "Score", "score", "decide"]
 
 FIT_FRACTION = 0.7
 Z_SIGNIFICANT = 5.0
 MIN_RELATIVE_GAIN = 0.25
 NONE_MISFIT = 4.0
+EXPLAINED_MISFIT = 12.0
 TIE_RATIO = 1.10
 
 
@@ -86,7 +90,8 @@ def decide(nominal: Score, scored: dict) -> tuple[str, list, list]:
     ranking = sorted(scored, key=lambda c: scored[c]["misfit"])
     accepted = [c for c in ranking
                 if scored[c]["z"] > Z_SIGNIFICANT and scored[c]["aic"] < nominal["aic"]
-                and scored[c]["misfit"] < (1.0 - MIN_RELATIVE_GAIN) * nominal["misfit"]]
+                and scored[c]["misfit"] < (1.0 - MIN_RELATIVE_GAIN) * nominal["misfit"]
+                and scored[c]["misfit"] <= EXPLAINED_MISFIT]
     if nominal["misfit"] <= NONE_MISFIT:
         return "none", ranking, []
     if not accepted:
