@@ -26,7 +26,7 @@ import numpy as np
 from ._threads import single_thread
 from .dfit import fit_dscale, peak_weights
 from .hinf import HinfError, hinf_synthesis
-from .lft import check_plant, closed_loop_matrices, is_stable
+from .lft import FreqResp, check_plant, closed_loop_matrices, is_stable
 from .mu import check_blocks, mu_sweep
 
 __all__ = ["musyn", "default_omega", "scaled_plant"]
@@ -81,25 +81,52 @@ def _evaluate(P, K, bl, omega, nmeas, ncon):
 
 
 def _reduce(P, K, bl, omega, nmeas, ncon, mu_full, reduce_tol):
-    """Smallest balanced truncation of K keeping the loop stable and mu within reduce_tol."""
+    """Smallest balanced truncation of K keeping the loop stable and the mu curve within
+    reduce_tol * peak; the order is bisected (each candidate fully re-checked)."""
     n = K.nstates
     nu = int(np.sum(np.linalg.eigvals(K.A).real >= 0)) if n else 0
-    for order in range(max(nu, 1), n):
-        try:
-            Kr = ct.balred(ct.ss(K.A, K.B, K.C, K.D), order, method="truncate")
-        except Exception:  # noqa: BLE001 - this order is not reachable; try the next
-            continue
-        stable, _, sw = _evaluate(P, Kr, bl, omega, nmeas, ncon)
-        # accept only if the whole mu curve stays close (the peak alone would let a truncation
-        # change the low-frequency behaviour, e.g. the near-integral action, unnoticed)
-        if stable and np.max(np.abs(sw.upper - mu_full.upper)) <= reduce_tol * mu_full.peak:
-            return Kr, sw
+    Kss = ct.ss(K.A, K.B, K.C, K.D)
+    cache = {}
+
+    def ok(order):
+        if order not in cache:
+            try:
+                Kr = ct.balred(Kss, order, method="truncate")
+            except Exception:  # noqa: BLE001 - this order is not reachable
+                cache[order] = None
+                return None
+            Acl, Bcl, Ccl, Dcl = closed_loop_matrices(P, Kr, nmeas, ncon)
+            if not is_stable(Acl)[0]:
+                cache[order] = None
+                return None
+            # cheap certificate first: with the full-order loop's D-scales fixed, sigma_max of the
+            # scaled reduced loop bounds its mu from above at every frequency
+            F = FreqResp(Acl, Bcl, Ccl, Dcl)(omega)
+            sig = np.linalg.svd(dl[:, :, None] * F / dr[:, None, :], compute_uv=False)[:, 0]
+            # the whole curve must stay close: the peak alone would let a truncation change the
+            # low-frequency behaviour (e.g. the near-integral action) unnoticed
+            good = np.all(sig <= mu_full.upper + reduce_tol * mu_full.peak)
+            cache[order] = (Kr, None) if good else None
+        return cache[order]
+
+    dl = np.hstack([np.repeat(mu_full.d[:, [i]], ni, axis=1) for i, (ni, _) in enumerate(bl)])
+    dr = np.hstack([np.repeat(mu_full.d[:, [i]], no, axis=1) for i, (_, no) in enumerate(bl)])
+    lo, hi = max(nu, 1), n          # invariant: order hi is acceptable (n: K itself)
+    while hi - lo > 0:
+        mid = (lo + hi) // 2
+        if ok(mid) is not None:
+            hi = mid
+        else:
+            lo = mid + 1
+    if hi < n and ok(hi) is not None:
+        Kr = ok(hi)[0]
+        return Kr, _evaluate(P, Kr, bl, omega, nmeas, ncon)[2]
     return K, None
 
 
-def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, tol: float = 0.005,
-          max_order: int = 4, suboptimal: float = 0.03, reduce: bool = True,
-          reduce_tol: float = 0.01, callback=None):
+def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, tol: float = 0.001,
+          max_order: int = 4, suboptimal: float = 0.005, gtol: float = 0.001, reduce: bool = True,
+          reduce_tol: float = 0.005, callback=None):
     """mu synthesis by D-K iteration (CONTRACT): ``(K, info)``.
 
     Parameters
@@ -113,6 +140,7 @@ def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, t
     max_iter, tol : stop rule (iterations; relative improvement of the mu peak).
     max_order : highest order of each fitted D-scale.
     suboptimal : relative distance of each H-infinity step's gamma above its optimum.
+    gtol : relative accuracy of each H-infinity step's bisection for the optimum.
     reduce, reduce_tol : balanced truncation of the final controller, accepted if the closed loop
         stays stable and its mu peak grows by at most reduce_tol (relative).
     callback : called after every iteration with that iteration's record (dict), e.g. to print
@@ -143,7 +171,7 @@ def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, t
             ti = time.perf_counter()
             Ps = P if not dhats else scaled_plant(P, bl, dhats, nmeas, ncon)
             try:
-                r = hinf_synthesis(Ps, nmeas, ncon, suboptimal=suboptimal, verify=False,
+                r = hinf_synthesis(Ps, nmeas, ncon, suboptimal=suboptimal, verify=False, gtol=gtol,
                                    gamma_init=None if gamma_prev is None else gamma_prev * 1.5)
             except HinfError as exc:
                 if best is None:

@@ -1,0 +1,89 @@
+"""mu bounds: exact cases, upper = lower for <= 3 full blocks, worst perturbations destabilise."""
+import numpy as np
+import pytest
+
+from pendcon_course.robust import mu_lower, mu_upper, worst_perturbation
+from pendcon_course.robust.mu import check_blocks, mu_sweep
+
+
+def _rand(rng, m, n):
+    return rng.normal(size=(m, n)) + 1j * rng.normal(size=(m, n))
+
+
+def _blockdiag_scale(d, blocks, side):
+    return np.concatenate([np.full(b[side], di) for di, b in zip(d, blocks)])
+
+
+@pytest.mark.parametrize("blocks", [[(1, 1), (1, 1), (1, 1)], [(1, 1), (2, 2), (1, 3)],
+                                    [(2, 1), (1, 2)]])
+def test_rank_one_matrix_has_closed_form_mu(blocks):
+    # M = a b^H: mu = sum_i |a_i| |b_i| (Packard and Doyle 1993, rank-one case)
+    rng = np.random.default_rng(4)
+    nz, nw = sum(b[0] for b in blocks), sum(b[1] for b in blocks)
+    a, b = _rand(rng, nz, 1)[:, 0], _rand(rng, nw, 1)[:, 0]
+    M = np.outer(a, b.conj())
+    exact, r, c = 0.0, 0, 0
+    for ni, no in blocks:
+        exact += np.linalg.norm(a[r:r + ni]) * np.linalg.norm(b[c:c + no])
+        r, c = r + ni, c + no
+    assert mu_lower(M, blocks) == pytest.approx(exact, rel=1e-6)
+    assert mu_upper(M, blocks)[0] == pytest.approx(exact, rel=1e-3)
+
+
+def test_one_scalar_and_one_full_block_bounds_agree():
+    rng = np.random.default_rng(0)
+    for k in range(60):
+        n = int(rng.integers(1, 4))
+        M = _rand(rng, 1 + n, 1 + n)
+        up, _, _ = mu_upper(M, [(1, 1), (n, n)])
+        lo = mu_lower(M, [(1, 1), (n, n)])
+        assert lo <= up * (1 + 1e-6)
+        assert lo == pytest.approx(up, rel=1e-4), k
+
+
+def test_bounds_agree_on_the_pendulum_loop():
+    from pendcon_course.robust.design import hinf_design
+    from pendcon_course.robust.genplant import MU_BLOCKS, generalized_plant
+    from pendcon_course.robust.lft import lower_lft
+    from pendcon_course.robust.uncertainty import w_delta
+    d = hinf_design()
+    N = lower_lft(generalized_plant(w_delta=w_delta()), d.K, 2, 1)
+    sw = mu_sweep(N, MU_BLOCKS, np.logspace(-1, 4, 26), lower=True, restarts=6)
+    assert np.all(sw.lower <= sw.upper * (1 + 1e-6))
+    np.testing.assert_allclose(sw.lower, sw.upper, rtol=1e-3)
+
+
+def test_worst_perturbation_destabilises_at_size_one_over_mu():
+    rng = np.random.default_rng(2)
+    blocks = [(1, 1), (2, 2)]
+    M = _rand(rng, 3, 3)
+    lo, Delta = worst_perturbation(M, blocks)
+    assert np.linalg.norm(Delta, 2) == pytest.approx(1 / lo, rel=1e-9)
+    assert abs(np.linalg.det(np.eye(3) - M @ Delta)) < 1e-9
+    assert Delta[0, 1:].any() == False and Delta[1:, 0].any() == False   # block diagonal
+
+
+def test_dscales_certify_the_upper_bound():
+    rng = np.random.default_rng(3)
+    blocks = [(1, 1), (1, 2), (2, 2)]
+    M = _rand(rng, 4, 5)
+    up, d, _ = mu_upper(M, blocks)
+    dz, dw = _blockdiag_scale(d, blocks, 0), _blockdiag_scale(d, blocks, 1)
+    assert np.linalg.svd(dz[:, None] * M / dw[None, :], compute_uv=False)[0] == pytest.approx(up, rel=1e-3)
+    assert d[-1] == 1.0
+    # and no perturbation found is larger than the bound
+    assert mu_lower(M, blocks, restarts=20) <= up * (1 + 1e-6)
+
+
+def test_single_full_block_is_the_largest_singular_value():
+    M = np.array([[1.0, 2.0], [0.0, 1.0]])
+    assert mu_upper(M, [(2, 2)])[0] == pytest.approx(np.linalg.svd(M, compute_uv=False)[0])
+
+
+def test_bad_structures_are_clear_errors():
+    with pytest.raises(ValueError, match="sum to 3"):
+        check_blocks([(1, 1), (2, 2)], 4, 3)
+    with pytest.raises(ValueError, match=">= 1"):
+        check_blocks([(0, 1)])
+    with pytest.raises(ValueError, match="pairs"):
+        check_blocks([1, 2])
