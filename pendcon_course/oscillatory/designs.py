@@ -1,0 +1,119 @@
+"""The four Sect. V controllers, all designed on the bar plant (both masses fixed on the bar).
+
+* ``pole_placement_bar``: :func:`pendcon_course.designs.pole_placement` with ``config="bar"`` at its
+  defaults (lambda = 0.5, gamma = 0.05);
+* ``h2_bar``: :func:`pendcon_course.designs.h2` with ``config="bar"`` at its defaults;
+* ``hinf_bar``: the Sect. IV H-infinity mixed sensitivity (:func:`pendcon_course.robust.design.hinf_design`,
+  Fig. 4.1, constant W_d) on the extended bar plant (mechanics, PWM lag, identified H(s)), with
+  :data:`BAR_WEIGHTS`. The Sect. IV weights (k2 = 12000, w_N = 10 rad/s) give the spring poles a
+  *negative* damping on this plant (about -0.04); the paper's remedy, "W_2 chosen such that |T_i| is
+  not too large in a vicinity of the eigenfrequency of the spring", is a smaller k2 and a lower corner
+  w_N (k2 = 3000, w_N = 3 rad/s): the control is penalised harder below and around 12.6 rad/s;
+* ``hinf_notch``: the same weights with the constant W_d replaced by the notch-like
+  W_d(s) = w_d (s^2 + 2 w_s s + w_s^2)/(s^2 + 2 d_N w_s s + w_s^2) of Sect. V
+  (:mod:`pendcon_course.oscillatory.notch`), defaults :data:`NOTCH_DEFAULTS`.
+
+Every function returns a :class:`pendcon_course.controller.Design` (u = K y, y = (delta, phi - pi)
+[rad], u [V], continuous time) whose ``settings`` say ``config = "bar"``.
+"""
+from __future__ import annotations
+
+import time
+
+import control as ct
+
+from ..controller import Design
+from ..designs import h2, pole_placement
+from ..parameters import NOMINAL, PlantParameters
+from ..robust.design import hinf_design
+from ..robust.hinf import hinf_synthesis
+from ..robust.weights import DEFAULT_WEIGHTS, HinfWeights
+from .notch import check_notch, notch_generalized_plant, notch_weight
+from .plants import bar_plant
+
+__all__ = ["pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch", "sect5_designs", "BAR_WEIGHTS",
+           "NOTCH_WEIGHTS", "NOTCH_DEFAULTS", "bar_design_plant", "SECT5_NAMES"]
+
+BAR_WEIGHTS = DEFAULT_WEIGHTS.with_(k2=3000.0, w_N=3.0)
+"""Weights of ``hinf_bar``: the Sect. IV w1 and W_d, W2 with k2 = 3000 V/rad and w_N = 3 rad/s."""
+NOTCH_WEIGHTS = BAR_WEIGHTS
+"""W1 and W2 of ``hinf_notch`` (its W_d is the notch; ``W_d`` here is unused)."""
+NOTCH_DEFAULTS = {"w_s": 12.6, "d_N": 0.3, "w_d": 400.0}
+"""Notch weight of ``hinf_notch``: w_s [rad/s] (sqrt(c/m0) = 12.65, the closed-loop spring mode sits
+at 12.3-12.7), the paper's d_N = 0.3 [-], w_d [V] (peak |W_d(j w_s)| = w_d / d_N)."""
+SECT5_NAMES = ("pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch")
+"""CONTRACT names of the Sect. V controllers, in the paper's order."""
+
+
+def bar_design_plant(params: PlantParameters = NOMINAL) -> ct.StateSpace:
+    """The H-infinity design model on the bar: mechanics at up-up, PWM lag, identified H(s)."""
+    G = bar_plant(params).linear("up-up")
+    return ct.ss(G.A, G.B, G.C, G.D, inputs=["up"], outputs=["delta", "phi"], name="G_bar")
+
+
+def _rename(d: Design, name: str, extra: dict | None = None) -> Design:
+    return Design(name, d.K, {**d.settings, "config": "bar", **(extra or {})}, d.info)
+
+
+def pole_placement_bar(lam: float = 0.5, gamma: float = 0.05,
+                       params: PlantParameters = NOMINAL) -> Design:
+    """Pole placement (Sect. III) designed on the bar plant; ``lam``, ``gamma`` as there."""
+    return _rename(pole_placement(lam, gamma, config="bar", params=params), "pole_placement_bar")
+
+
+def h2_bar(params: PlantParameters = NOMINAL, **kw) -> Design:
+    """H2 (Sect. III, LQ + Kalman filter) designed on the bar plant; keywords as
+    :func:`pendcon_course.designs.h2` (sigma_w, r, q_e, sample_time)."""
+    return _rename(h2(config="bar", params=params, **kw), "h2_bar")
+
+
+def hinf_bar(weights: HinfWeights = BAR_WEIGHTS, params: PlantParameters = NOMINAL) -> Design:
+    """H-infinity mixed sensitivity with a constant W_d on the bar plant (weights :data:`BAR_WEIGHTS`)."""
+    d = hinf_design(weights, G=bar_design_plant(params), name="hinf_bar")
+    d.settings["design_plant"] = "up_up_bar mechanics + PWM lag + identified H(s)"
+    return _rename(d, "hinf_bar")
+
+
+def hinf_notch(w_s: float = NOTCH_DEFAULTS["w_s"], d_N: float = NOTCH_DEFAULTS["d_N"],
+               w_d: float = NOTCH_DEFAULTS["w_d"], weights: HinfWeights = NOTCH_WEIGHTS,
+               params: PlantParameters = NOMINAL, suboptimal: float = 0.03) -> Design:
+    """H-infinity with the notch-like dynamic weight W_d(s) on the bar plant (Sect. V).
+
+    Parameters
+    ----------
+    w_s : peak frequency of W_d [rad/s], near the spring's closed-loop eigenfrequency.
+    d_N : damping of W_d's denominator [-], 0 < d_N < 1 (the paper: 0.3).
+    w_d : level of W_d away from w_s [V]; the peak is w_d / d_N.
+    weights : w1 and W2 (``weights.W_d`` is ignored).
+    suboptimal : the controller is computed at (1 + suboptimal) gamma_opt.
+
+    Returns
+    -------
+    Design
+        ``hinf_notch``; info: gamma, gamma_opt, norm_sweep, seconds (synthesis wall time [s]), P.
+
+    Raises
+    ------
+    ValueError
+        bad weight parameters, or (:class:`pendcon_course.robust.HinfError`) no controller exists.
+    """
+    w_s, d_N, w_d = check_notch(w_s, d_N, w_d)
+    t0 = time.perf_counter()
+    P = notch_generalized_plant(weights, notch_weight(w_s, d_N, w_d), bar_design_plant(params))
+    r = hinf_synthesis(P, 2, 1, suboptimal=suboptimal)
+    settings = {"method": "H-infinity mixed sensitivity (Fig. 4.1) with the notch-like W_d(s) of "
+                          "Sect. V, SLICOT SB10AD",
+                "weights": {k: v for k, v in weights.as_dict().items() if k != "W_d"},
+                "W_d": {"w_s": w_s, "d_N": d_N, "w_d": w_d,
+                        "form": "w_d (s^2 + 2 w_s s + w_s^2)/(s^2 + 2 d_N w_s s + w_s^2)"},
+                "suboptimal": suboptimal, "config": "bar",
+                "design_plant": "up_up_bar mechanics + PWM lag + identified H(s)"}
+    info = {"gamma": r.gamma, "gamma_opt": r.gamma_opt, "norm_sweep": r.norm,
+            "peak_frequency": r.peak_frequency, "seconds": time.perf_counter() - t0, "P": P}
+    return Design("hinf_notch", r.K, settings, info)
+
+
+def sect5_designs(params: PlantParameters = NOMINAL) -> dict:
+    """The four Sect. V controllers at their defaults, by CONTRACT name."""
+    return {"pole_placement_bar": pole_placement_bar(params=params), "h2_bar": h2_bar(params=params),
+            "hinf_bar": hinf_bar(params=params), "hinf_notch": hinf_notch(params=params)}
