@@ -17,6 +17,7 @@ figure.
 from __future__ import annotations
 
 import html
+import io
 from functools import lru_cache
 
 import numpy as np
@@ -125,7 +126,6 @@ class DesignExplorer:
     def __init__(self, kind: str = "pole_placement", fig=None, t_final: float = PREVIEW_T_FINAL):
         if kind not in KINDS:
             raise ValueError(f"unknown design kind {kind!r}: use one of {', '.join(KINDS)}")
-        import matplotlib.pyplot as plt
         self.kind = kind
         self.design_fn, defaults = KINDS[kind]
         self.values = dict(defaults)
@@ -138,7 +138,13 @@ class DesignExplorer:
         self.omega = np.unique(np.concatenate([np.logspace(-1, 4.5, 400),
                                                np.linspace(0.6 * w0, 1.5 * w0, 400)]))
         if fig is None:
-            fig, _ = plt.subplots(1, 3, figsize=(10.5, 3.4), dpi=FIG_DPI)
+            # an Agg figure outside pyplot: works under any backend, is never auto-displayed twice,
+            # and supports the blitted redraw
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+            fig = Figure(figsize=(10.5, 3.4), dpi=FIG_DPI)
+            FigureCanvasAgg(fig)
+            fig.subplots(1, 3)
             fig.subplots_adjust(left=0.07, right=0.94, bottom=0.16, top=0.9, wspace=0.45)
         self.fig = fig
         self.ax_pz, self.ax_ny, self.ax_t = fig.axes[:3]
@@ -285,17 +291,27 @@ class DesignExplorer:
             self.fig.draw_artist(a)
         canvas.blit(self.fig.bbox)
 
+    def snapshot_png(self) -> bytes:
+        """The canvas as PNG bytes after :meth:`redraw` (fast: no re-render, light compression)."""
+        from PIL import Image
+        self.redraw()
+        buf = np.asarray(self.fig.canvas.buffer_rgba())
+        out = io.BytesIO()
+        Image.fromarray(buf[..., :3]).save(out, format="png", compress_level=1)
+        return out.getvalue()
+
     # ----- the widget -----
     def widget(self, output_figure: bool = True):
         """An ipywidgets VBox: one slider per design parameter, the status line, the figure.
 
-        ``output_figure=True``: the figure is shown in an ``Output`` widget (re-rendered on every
-        change), so it works with the inline backend and is stored in the executed notebook.
+        ``output_figure=True``: the figure is shown in an ``Output`` widget as a PNG of the blitted
+        canvas (:meth:`snapshot_png`), so it works with the inline backend and is stored in the
+        executed notebook.
         ``False``: the figure's own canvas is redrawn (blitting; use with ``%matplotlib widget`` and
         show ``explorer.fig.canvas`` next to the box).
         """
         import ipywidgets as w
-        from IPython.display import display
+        from IPython.display import Image, display
         sliders = {}
         for name, value in self.values.items():
             kind, lo, hi, step, desc = SLIDERS[name]
@@ -317,9 +333,10 @@ class DesignExplorer:
             color = "green" if text.startswith("STABLE") else "crimson"
             status.value = f"<b style='color:{color}'>{html.escape(text)}</b>"
             if output_figure:
+                png = self.snapshot_png()
                 with out:
                     out.clear_output(wait=True)
-                    display(self.fig)
+                    display(Image(data=png, format="png"))
 
         for s in sliders.values():
             s.observe(redraw, names="value")
