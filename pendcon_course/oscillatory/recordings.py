@@ -1,0 +1,95 @@
+"""The closed-loop logs of Sect. V in ``data/``: ``python -m pendcon_course.oscillatory.recordings``.
+
+There is no real rig. The files are *synthesized* by the reference rig
+(:class:`pendcon_course.refrig.ReferenceRig` with ``config="spring"``: the nonlinear model with the mass
+on its spring, the paper's IdHFDyn, small parameter deviations, encoder quantisation and jitter). Each
+run starts upright at rest with the spring deflected to its end stop z = z_max (the rig's ``x0``):
+the "manual deflection" of the paper, at t = 0 instead of after about 20 s. Seeded: regenerating gives
+the same files. ``data/SPRING.md`` describes them.
+
+=====================================  ===================================  =====
+file                                   controller                           t [s]
+=====================================  ===================================  =====
+closed_loop_spring_h2.csv              h2_bar (Fig. 5.2, unstable)          20
+closed_loop_spring_hinf_notch.csv      hinf_notch (Fig. 5.3, stable)        20
+=====================================  ===================================  =====
+
+Columns t, u, phi, delta, d (d = 0: no injected disturbance); 1 ms sampling; the H2 run stops when
+|phi - pi| > 1 rad (``fell_at`` in the metadata). The spring deflection z is not a column: the rig
+has no sensor for it. The current column is left out for the reason given in
+:mod:`pendcon_course.designs.recordings` (the modelled IdHFDyn makes k_i u_eff ring at 2600 rad/s).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+
+import numpy as np
+
+from ..dataio import Record, save
+from ..designs.recordings import DATA_DIR
+from ..mechanics import equilibrium_state
+from ..parameters import NOMINAL
+from ..refrig import ReferenceRig
+from .designs import h2_bar, hinf_notch
+
+__all__ = ["RECORDINGS", "record", "generate", "SAMPLE_TIME", "DATA_DIR"]
+
+SAMPLE_TIME = 1e-3
+"""Sample time [s] of the logs."""
+
+RECORDINGS = {
+    # name: (design factory, t_final [s], rig seed)
+    "h2": (h2_bar, 20.0, 51),
+    "hinf_notch": (hinf_notch, 20.0, 52),
+}
+"""The Sect. V runs: file suffix -> (design factory, t_final [s], seed)."""
+
+
+def record(name: str) -> Record:
+    """Run one of :data:`RECORDINGS` on the reference rig with the spring and return its record."""
+    if name not in RECORDINGS:
+        raise ValueError(f"unknown recording {name!r}: use one of {', '.join(RECORDINGS)}")
+    factory, t_final, seed = RECORDINGS[name]
+    design = factory()
+    rig = ReferenceRig(seed=seed, config="spring")
+    x0 = equilibrium_state("up-up", "spring")
+    x0[4] = NOMINAL.z_max
+    settings = ", ".join(f"{k}={v}" for k, v in design.settings.items() if not isinstance(v, dict))
+    rec = rig.closed_loop(design.K, design.name, t_final=t_final, sample_time=SAMPLE_TIME, x0=x0,
+                          description=f"synthesized by pendcon_course.refrig.ReferenceRig(config='spring', "
+                                      f"seed {seed}, paper IdHFDyn, DEFAULT_DEVIATIONS, quantised "
+                                      f"encoders); NOT a real rig. {design.name} designed on the bar; "
+                                      f"spring released from z = z_max = {NOMINAL.z_max} m at t = 0",
+                          settings=settings, z0=float(NOMINAL.z_max))
+    rec.columns["u"] = np.round(rec.columns["u"], 4)
+    rec.columns.pop("i", None)
+    return rec
+
+
+def generate(out_dir: str = DATA_DIR, names=None) -> list[str]:
+    """Write ``closed_loop_spring_<name>.csv`` for each recording into ``out_dir``; returns the paths."""
+    os.makedirs(out_dir, exist_ok=True)
+    paths = []
+    for name in names or RECORDINGS:
+        path = os.path.join(out_dir, f"closed_loop_spring_{name}.csv")
+        save(path, record(name))
+        paths.append(path)
+    return paths
+
+
+def main(argv=None) -> int:
+    """Command line: regenerate the Sect. V closed-loop logs."""
+    ap = argparse.ArgumentParser(prog="python -m pendcon_course.oscillatory.recordings",
+                                 description="Regenerate data/closed_loop_spring_*.csv from the "
+                                             "reference rig with the spring.")
+    ap.add_argument("--out", default=DATA_DIR, help="output folder (default: the bundled data/)")
+    ap.add_argument("names", nargs="*", help=f"recordings to make (default all: {', '.join(RECORDINGS)})")
+    args = ap.parse_args(argv)
+    for p in generate(args.out, args.names or None):
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
