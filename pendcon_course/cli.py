@@ -62,11 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _simulate(args) -> int:
     from . import dataio
+
+    rec = dataio.load(args.input)  # validate before the heavy imports: bad input fails fast
     from .extension import identified_resonance
     from .plant import Plant
     from .simulate import simulate
 
-    rec = dataio.load(args.input)
     if args.model == "extended":
         plant = Plant.extended(resonance=identified_resonance()[0])
     else:
@@ -85,9 +86,10 @@ def _simulate(args) -> int:
 
 def _diagnose(args) -> int:
     from . import dataio
-    from .identification import diagnose
 
     records = [dataio.load(f) for f in args.files]
+    from .identification import diagnose
+
     result = diagnose(records)
     if args.json:
         sys.stdout.write(json.dumps(result.to_json()) + "\n")
