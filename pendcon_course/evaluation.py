@@ -242,7 +242,7 @@ def settling_time(t, err, band: float = SETTLE_BAND, hold: float = 1.0):
         return 0.0
     if t[-1] - t[out[-1]] < hold:
         return None
-    return float(t[min(out[-1] + 1, t.size - 1)])
+    return round(float(t[min(out[-1] + 1, t.size - 1)]), 6)
 
 
 def ti_rolloff(K, plant, band=ROLLOFF_BAND, n: int = 41) -> float:

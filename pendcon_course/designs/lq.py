@@ -52,17 +52,18 @@ def lq_gain(r: float = LQ_DEFAULTS["r"], q_e: float = LQ_DEFAULTS["q_e"], config
     return F, np.asarray(poles)
 
 
-def lq(r: float = LQ_DEFAULTS["r"], q_e: float = LQ_DEFAULTS["q_e"], gamma: float = LQ_DEFAULTS["gamma"],
-       config: str = "double", params: PlantParameters = NOMINAL) -> Design:
+def lq(r: float = LQ_DEFAULTS["r"], q_e: float = LQ_DEFAULTS["q_e"], config: str = "double",
+       params: PlantParameters = NOMINAL, gamma: float = LQ_DEFAULTS["gamma"]) -> Design:
     """The LQ controller, its rates from the paper's differentiators.
 
     Parameters
     ----------
     r : weight [m^2/V^2] of u^2 in the cost (large r: slow, cheap control, mirrored poles).
     q_e : weight [m/(rad s)] of the integrator state in C = (L 0 l_2 0 q_e).
-    gamma : T_0 / T_D [-] of the differentiators that supply the rates.
     config : ``"double"`` or ``"bar"``.
     params : physical parameters.
+    gamma : T_0 / T_D [-] of the differentiators that supply the rates (default 0.1: with the
+        pole placement's 0.05 the LQ, as stiff as lambda = 1, is unstable with the IdHFDyn).
 
     Returns
     -------
