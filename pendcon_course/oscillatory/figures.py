@@ -83,6 +83,9 @@ def deflection_figure(K, title: str, t_final: float = 14.0, path: str | None = N
     axs[1].axhline(1e3 * NOMINAL.z_max, color="0.5", ls=":", lw=0.8)
     axs[1].axhline(-1e3 * NOMINAL.z_max, color="0.5", ls=":", lw=0.8)
     axs[1].set_ylabel("z [mm]")
+    if np.max(np.abs(run.z)) > NOMINAL.z_max * 1.001:
+        axs[1].text(0.01, 0.95, "beyond the dotted end stops (+-z_max): the model has none; the rig's "
+                    "spring would hit them", transform=axs[1].transAxes, va="top", fontsize=7)
     axs[2].plot(run.t, np.clip(run.u, -15, 15), lw=0.6, color="C2")
     axs[2].set_ylabel("u [V]")
     axs[2].set_xlabel("t [s] (spring released from z_max at t = 0)")
