@@ -16,6 +16,7 @@ the simulation, and at up-up the open loop is unstable). They still get a fit be
 """
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -265,7 +266,7 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
     head = ""
     if cause == "resonance" and diag.amplitude_errors:
         k, e = max(diag.amplitude_errors.items(), key=lambda kv: kv[1]["before_db"])
-        head = (f"At {e['omega']:.0f} rad/s ({k}) the measured amplitude is {e['before_db']:.0f} dB above "
+        head = (f"At {e['omega']:.0f} rad/s ({os.path.basename(k)}) the measured amplitude is {e['before_db']:.0f} dB above "
                 f"the nominal simulation, which predicts almost nothing there. ")
     txt = (head + f"The data show {_WORDS[cause]} ({_par_text(cause, fits[cause].parameters)}): it lowers "
            f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} noise variances (z = {s['z']:.0f}).")

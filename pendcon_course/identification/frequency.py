@@ -17,8 +17,12 @@ from scipy import signal
 __all__ = ["lockin", "lockin_ratio", "welch_ratio", "amplitude_error_db", "RatioPoint"]
 
 
-def lockin(t, y, omega: float) -> tuple[complex, float]:
-    """Least-squares lock-in: fit ``y ~ Re(A exp(j omega t)) + c0 + c1 t``.
+def lockin(t, y, omega: float, drift_order: int = 3) -> tuple[complex, float]:
+    """Least-squares lock-in: fit ``y ~ Re(A exp(j omega t)) + polynomial(t)``.
+
+    The polynomial (Legendre, degree ``drift_order``) absorbs the slow swing of the pendulum that a
+    sine's start-up excites: over a window of tens of milliseconds it is a smooth curve far larger
+    than the kHz response, and a mere offset and trend would let it leak into A.
 
     Parameters
     ----------
@@ -32,11 +36,13 @@ def lockin(t, y, omega: float) -> tuple[complex, float]:
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
-    tc = t - t.mean()
-    X = np.column_stack([np.cos(omega * t), -np.sin(omega * t), np.ones_like(t), tc])
+    span = max(t[-1] - t[0], 1e-300)
+    tn = 2.0 * (t - t[0]) / span - 1.0
+    poly = np.polynomial.legendre.legvander(tn, drift_order)
+    X = np.column_stack([np.cos(omega * t), -np.sin(omega * t), poly])
     coef, *_ = np.linalg.lstsq(X, y, rcond=None)
     r = y - X @ coef
-    dof = max(t.size - 4, 1)
+    dof = max(t.size - X.shape[1], 1)
     s2 = float(r @ r) / dof
     std = float(np.sqrt(2.0 * s2 / t.size))
     return complex(coef[0], coef[1]), std

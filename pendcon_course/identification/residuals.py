@@ -8,7 +8,8 @@
   or a slow sine is strongly autocorrelated, and the naive bound 1/sqrt(N) would then reject a correct
   model. The bound used here is z sqrt(sum_k rho_ee(k) rho_uu(k) / N).
 
-``z`` is the two-sided normal quantile for ``alpha`` (2.58 for 99 %).
+``z`` is the two-sided normal quantile for ``alpha`` (2.58 for 99 %); the verdict ``passed`` uses the
+Bonferroni bound over all lags, so that the whole test, not each lag, has level ``alpha``.
 """
 from __future__ import annotations
 
@@ -45,9 +46,15 @@ class CorrelationTest:
     alpha: float
 
     @property
+    def joint_bound(self) -> float:
+        """The bound for the largest |value| over all lags at level ``alpha`` (Bonferroni)."""
+        return self.bound * _z(self.alpha / self.lags.size) / _z(self.alpha)
+
+    @property
     def passed(self) -> bool:
-        """At most the expected fraction ``alpha`` (plus a little slack) of lags outside the bound."""
-        return bool(self.outside <= max(2.0 * self.alpha, 1.0 / self.lags.size))
+        """No lag beyond :attr:`joint_bound`: the test over all lags together holds level ``alpha``
+        (a per-lag count would let one strong lag, a missed delay say, through)."""
+        return bool(np.max(np.abs(self.values)) <= self.joint_bound)
 
 
 def _z(alpha):

@@ -1,0 +1,45 @@
+"""``python -m pendcon_course diagnose`` as the CONTRACT says: --json prints exactly one JSON object
+with the CONTRACT's keys; unreadable input exits 2 with one line."""
+import json
+import subprocess
+import sys
+
+from pendcon_course.identification.regenerate import bundled_files
+
+KEYS = {"cause", "parameters", "fit_before", "fit_after", "candidates", "evidence"}
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, "-m", "pendcon_course", "diagnose", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_diagnose_json_on_the_bundled_data():
+    files = bundled_files()
+    p = _run(*files, "--json")
+    assert p.returncode == 0, p.stderr
+    obj = json.loads(p.stdout)           # exactly one JSON object: json.loads refuses trailing data
+    assert p.stdout.count("\n") == 1
+    assert set(obj) == KEYS
+    assert obj["cause"] == "resonance"
+    assert set(obj["parameters"]) == {"omega", "damping", "k"}
+    assert set(obj["fit_before"]) == set(files) == set(obj["fit_after"])
+    assert {c["cause"] for c in obj["candidates"]} == {"resonance", "delay", "actuator_lag", "gain",
+                                                       "friction"}
+    scores = [c["score"] for c in obj["candidates"]]
+    assert scores == sorted(scores)       # best first
+    assert obj["candidates"][0]["cause"] == "resonance"
+    assert isinstance(obj["evidence"], str) and obj["evidence"]
+
+
+def test_diagnose_bad_input_exit_2(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("# pendcon-data: 1\n# experiment: step\n# equilibrium: down-down\n"
+                   "# sample_time: 0.001\n# amplitude: 1\nt,u,phi,delta\n0,1,0,0\n0.001,1,x,0\n")
+    p = _run(str(bad), "--json")
+    assert p.returncode == 2
+    assert p.stdout == ""
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and ":8:" in lines[0]
+    p = _run(str(tmp_path / "missing.csv"))
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
