@@ -200,6 +200,7 @@ class Device:
     def disarm(self) -> None:
         self.armed = False
         self.u_cmd = 0.0
+        self.last_u = 0.0         # the amplifier gets 0 at once, not at the next period
         if self.running:
             self._end(1, 0)
 
@@ -207,6 +208,7 @@ class Device:
         """Latch the e-stop: output 0, disarmed, until RESET."""
         self.armed = False
         self.u_cmd = 0.0
+        self.last_u = 0.0
         if not self.fault:
             self.fault = code
             self.events.append((code, message or P.FAULTS.get(code, "fault")))

@@ -70,6 +70,8 @@ class Emulator:
     # ----- lifecycle -----
     def start(self) -> "Emulator":
         """Serve in a background thread (tests)."""
+        self.warm_up()
+        self._warm = True
         self.thread = threading.Thread(target=self.serve_forever, name=f"rig-emulator:{self.port}",
                                        daemon=True)
         self.thread.start()
@@ -91,7 +93,15 @@ class Emulator:
         self.stop()
         return False
 
+    def warm_up(self) -> None:
+        """Compile and load the simulator once, before the first client waits for samples."""
+        dev = Device(SimulatedPendulum(self.rig_factory(), self.idle_ts), self.idle_ts)
+        for _ in range(3):
+            dev.tick(None)
+
     def serve_forever(self) -> None:
+        if not getattr(self, "_warm", False):
+            self.warm_up()
         try:
             while not self._stop.is_set():
                 r, _, _ = select.select([self.sock], [], [], 0.05)
@@ -276,14 +286,13 @@ class Emulator:
                                 break
                     dev_t0_wall = now - dev.time
                 else:
-                    behind = 0
-                    while dev_t0_wall + dev.time <= now:
-                        tick(now)
-                        behind += 1
-                        if behind > 200:          # far behind the wall clock: skip, count it
-                            st["overruns"] += 1
-                            dev_t0_wall = now - dev.time
+                    if now - (dev_t0_wall + dev.time) > 0.2:   # far behind the wall clock: skip
+                        st["overruns"] += 1
+                        dev_t0_wall = now - dev.time
+                    for _ in range(20):       # then read the link again (the watchdog needs it)
+                        if dev_t0_wall + dev.time > now:
                             break
+                        tick(now)
             # flush the last replies (SHUTDOWN's ACK)
             end_t = time.monotonic() + 1.0
             conn.setblocking(True)

@@ -142,34 +142,45 @@ class FaultProxy:
                     pass
 
     def _pump(self, client, dev) -> None:
-        readers = {client: ("up", dev, P.FrameReader()), dev: ("down", client, P.FrameReader())}
-        queue = []    # (release time, socket, bytes)
-        while not self._kill.is_set():
-            r, _, _ = select.select([client, dev], [], [], 0.002)
-            now = time.monotonic()
-            for s in r:
-                direction, other, reader = readers[s]
-                try:
-                    data = s.recv(65536)
-                except OSError:
-                    data = b""
-                if not data:
-                    return
-                reader.feed(data)
-                for f in reader.frames():
-                    if direction == "up" and self.silence:
-                        self.swallowed += 1
-                        continue
-                    out = self._mangle(direction, f)
-                    if out:
-                        queue.append((now + self.latency, other, out))
-            keep = []
-            for item in queue:
-                if item[0] <= now:
-                    try:
-                        item[1].sendall(item[2])
-                    except OSError:
+        """One thread per direction, so a full buffer one way never stalls the other."""
+        done = threading.Event()
+        threads = [threading.Thread(target=self._one_way, args=(client, dev, "up", done), daemon=True),
+                   threading.Thread(target=self._one_way, args=(dev, client, "down", done), daemon=True)]
+        for t in threads:
+            t.start()
+        while not (self._kill.is_set() or done.is_set()):
+            time.sleep(0.002)
+        done.set()
+        for s in (client, dev):
+            try:
+                s.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+        for t in threads:
+            t.join(2.0)
+
+    def _one_way(self, src, dst, direction, done) -> None:
+        reader = P.FrameReader()
+        queue = []    # (release time, bytes)
+        try:
+            while not done.is_set():
+                r, _, _ = select.select([src], [], [], 0.002)
+                now = time.monotonic()
+                if r:
+                    data = src.recv(65536)
+                    if not data:
                         return
-                else:
-                    keep.append(item)
-            queue = keep
+                    reader.feed(data)
+                    for f in reader.frames():
+                        if direction == "up" and self.silence:
+                            self.swallowed += 1
+                            continue
+                        out = self._mangle(direction, f)
+                        if out:
+                            queue.append((now + self.latency, out))
+                while queue and queue[0][0] <= time.monotonic():
+                    dst.sendall(queue.pop(0)[1])
+        except OSError:
+            return
+        finally:
+            done.set()

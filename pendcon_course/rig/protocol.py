@@ -144,7 +144,15 @@ class FrameReader:
                 continue
             total = 6 + n + 4
             if len(buf) < total:
-                return
+                # incomplete: if a complete, valid frame starts later in the buffer, this one was
+                # truncated -- drop it now instead of letting it hold up the frames behind it
+                j = self._later_frame(buf)
+                if j is None:
+                    return
+                self.crc_errors += 1
+                self.skipped_bytes += j
+                del buf[:j]
+                continue
             body = bytes(buf[1:6 + n])
             (crc,) = _CRC.unpack_from(buf, 6 + n)
             if crc != crc32(body):
@@ -156,6 +164,21 @@ class FrameReader:
             typ = body[4]
             del buf[:total]
             yield Frame(typ, seq, body[5:])
+
+
+    @staticmethod
+    def _later_frame(buf):
+        j = buf.find(START, 1)
+        while j >= 0:
+            if len(buf) - j >= 10:
+                n = buf[j + 1] | (buf[j + 2] << 8)
+                end = j + 6 + n + 4
+                if n <= MAX_PAYLOAD and end <= len(buf):
+                    (crc,) = _CRC.unpack_from(buf, j + 6 + n)
+                    if crc == crc32(bytes(buf[j + 1:j + 6 + n])):
+                        return j
+            j = buf.find(START, j + 1)
+        return None
 
 
 # ----- payload layouts -----

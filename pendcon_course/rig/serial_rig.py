@@ -81,6 +81,9 @@ class SerialRig(Rig):
         self._thread = threading.Thread(target=self._reader, name=f"rig-reader {self.url}",
                                         daemon=True)
         self._thread.start()
+        self._hb = threading.Thread(target=self._heartbeat, name=f"rig-heartbeat {self.url}",
+                                    daemon=True)
+        self._hb.start()
         r = self._command(P.HELLO)
         try:
             self._info = P.unpack_info(r)
@@ -103,8 +106,9 @@ class SerialRig(Rig):
             except Exception:  # noqa: BLE001 - closing anyway
                 pass
         self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
+        for th in (self._thread, getattr(self, "_hb", None)):
+            if th is not None:
+                th.join(timeout=2.0)
         try:
             self.port.close()
         except Exception:  # noqa: BLE001
@@ -143,7 +147,7 @@ class SerialRig(Rig):
                     select.select([fd], [], [], HEARTBEAT / 2)
                 else:
                     time.sleep(0.0005)
-                data = port.read(65536)
+                data = port.read(8192)
             except Exception as exc:  # noqa: BLE001 - serial and socket errors alike
                 with self._lock:
                     if not self._stop.is_set():
@@ -155,7 +159,11 @@ class SerialRig(Rig):
                 self.reader.feed(data)
                 for f in self.reader.frames():
                     self._dispatch(f, now)
-            if now - self._last_tx > HEARTBEAT:
+
+    def _heartbeat(self):
+        """Keep the device's watchdog fed while the link is up (own thread: never behind parsing)."""
+        while not self._stop.wait(HEARTBEAT / 2):
+            if time.monotonic() - self._last_tx >= HEARTBEAT:
                 try:
                     self._send(P.HEARTBEAT)
                 except RigError:
