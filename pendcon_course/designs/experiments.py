@@ -7,7 +7,10 @@
 * :func:`stability_boundary`: the Fig. 3.1 situation, the setting :data:`BOUNDARY`: the linearised
   closed loop with the IdHFDyn is unstable (a pole pair near the resonance at ~2700 rad/s with
   positive real part) while the nonlinear loop with the +-10 V limit stays up, the control
-  oscillating between its limits (the saturation lowers the effective loop gain at the resonance).
+  oscillating between its limits. The resonance mode comes in bursts: it grows while u is inside the
+  limits, the saturation caps it (lowering the loop gain at the resonance), and it dies away while
+  the slow swing of the pendulum holds u at one limit; meanwhile phi oscillates slowly (~1 Hz,
+  |phi - pi| < 0.25 rad).
 * :func:`disturbance_runs`: Fig. 3.2, the 6 V input disturbance on the nonlinear extended plant.
 * :func:`sigma_w_tradeoff`: the H2 design parameter sigma_w against IdHFDyn sensitivity (largest
   real part of the closed-loop poles with the IdHFDyn) and the Nyquist distance on the nominal plant.

@@ -38,6 +38,15 @@ def fig_3_1(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80):
     plants = evaluation_plants()
     K = pole_placement(**BOUNDARY).K
     sim = tilted_run(K, plants["extended"], t_final=8.0)
+    # the oscillation at the resonance (~2700 rad/s, period 2.3 ms) needs a finer log than 1 ms; it
+    # comes in bursts (it grows while u is inside the limits and dies while u sits at one limit), so
+    # the u panel shows the 40 ms window of the strongest burst between 1 s and 3 s
+    fine = tilted_run(K, plants["extended"], t_final=3.0, sample_time=5e-5)
+    u = fine.u_sat
+    hf = u - np.convolve(u, np.ones(100) / 100, "same")
+    starts = np.arange(1.0, 2.96, 0.01)
+    power = [np.mean(hf[(fine.t >= a) & (fine.t < a + 0.04)] ** 2) for a in starts]
+    a0 = float(starts[int(np.argmax(power))])
     rec = load_recording("pole_placement_boundary", data_dir)
     tl, phil, _ = linear_initial_response(K, plants["extended"], t_final=0.5)
     fig, ax = _new(3, 1, (7.5, 7.5))
@@ -48,15 +57,18 @@ def fig_3_1(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80):
     ax[0].set_title(f"Pole placement lambda = {BOUNDARY['lam']}, gamma = {BOUNDARY['gamma']} with IdHFDyn: "
                     "the nonlinear loop stays up", fontsize=9)
     ax[0].legend(fontsize=8, loc="upper right")
-    win = (sim.t >= 3.0) & (sim.t <= 3.2)
+    win = (fine.t >= a0) & (fine.t <= a0 + 0.04)
+    ax[1].plot(fine.t[win], fine.u_sat[win], lw=0.8, color="C1",
+               label="2: simulation, u after the limit (0.05 ms log)")
     if rec is not None:
-        w1 = (rec.t >= 3.0) & (rec.t <= 3.2)
-        ax[1].step(rec.t[w1], rec.u[w1], where="post", lw=0.8, label="1: reference rig")
-    ax[1].step(sim.t[win], sim.u_sat[win], where="post", lw=0.8, label="2: simulation (after the limit)")
+        at = float(np.mean(np.abs(rec.u[rec.t > 1.0]) >= 0.999 * 10.0))
+        ax[1].plot([], [], " ", label=f"1: rig log (1 ms, too coarse for 2.3 ms): u at the limit "
+                                      f"in {100 * at:.0f} % of its samples")
     ax[1].axhline(10, color="k", lw=0.5, ls=":")
     ax[1].axhline(-10, color="k", lw=0.5, ls=":")
     ax[1].set_ylabel("u [V]")
-    ax[1].set_xlabel("t [s] (200 ms window, 1 ms samples)")
+    ax[1].set_xlabel("t [s] (40 ms window of a burst)")
+    ax[1].set_ylim(-12, 16)
     ax[1].legend(fontsize=8, loc="upper right")
     ax[2].semilogy(tl, np.abs(phil) + 1e-12, lw=0.8, color="C3")
     ax[2].set_ylabel("|phi - pi| [rad]")
