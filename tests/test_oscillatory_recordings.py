@@ -1,0 +1,60 @@
+"""The Sect. V reference-rig logs and the report part."""
+import filecmp
+import json
+import os
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+from pendcon_course.dataio import load  # noqa: E402
+from pendcon_course.oscillatory.recordings import RECORDINGS, generate  # noqa: E402
+
+
+@pytest.mark.parametrize("name", list(RECORDINGS))
+def test_bundled_spring_log_regenerates_bit_for_bit(name, tmp_path):
+    path = generate(str(tmp_path), [name])[0]
+    assert filecmp.cmp(path, f"data/closed_loop_spring_{name}.csv", shallow=False)
+
+
+@pytest.mark.parametrize("name", list(RECORDINGS))
+def test_spring_log_is_a_small_valid_closed_loop_record(name):
+    path = f"data/closed_loop_spring_{name}.csv"
+    assert os.path.getsize(path) < 1.5e6
+    rec = load(path)
+    assert rec.experiment == "closed_loop" and rec.equilibrium == "up-up"
+    assert "NOT a real rig" in rec.meta["description"]
+    assert rec.sample_time == 1e-3
+    assert float(rec.meta["z0"]) == 0.025
+
+
+def test_logs_show_the_papers_outcomes():
+    h2 = load("data/closed_loop_spring_h2.csv")
+    notch = load("data/closed_loop_spring_hinf_notch.csv")
+    assert "fell_at" in h2.meta and "fell_at" not in notch.meta
+    # H2: the phi oscillation grows (last second before the fall vs the first seconds)
+    e = np.abs(h2.phi - np.pi)
+    assert np.max(e[(h2.t > h2.t[-1] - 2.5) & (h2.t < h2.t[-1] - 1.0)]) > 3 * np.max(e[h2.t < 3])
+    assert np.max(np.abs(notch.phi - np.pi)) < 0.15
+
+
+def test_report_part_contributes_controllers_facts_and_figures(tmp_path):
+    from pendcon_course.oscillatory.report_part import contribute
+    from pendcon_course.report import ReportContext, _dump
+    ctx = ReportContext(str(tmp_path))
+    contribute(ctx)
+    names = {"pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch"}
+    assert names <= set(ctx.controllers) and names <= set(ctx.objects)
+    for n in names:
+        f = ctx.summary["controllers"][n]
+        assert {"stable", "spring_damping", "sect5"} <= set(f)
+        assert f["sect5"]["spring_damping"] == pytest.approx(f["spring_damping"], rel=1e-6)
+        assert ctx.controllers[n]["sign"] == "u = K y"
+    assert ctx.summary["controllers"]["h2_bar"]["stable"]["spring"] is False
+    assert ctx.summary["controllers"]["hinf_notch"]["stable"]["spring"] is True
+    for fig in ("fig_5_1", "fig_5_2", "fig_5_3"):
+        assert os.path.getsize(tmp_path / f"{fig}.png") > 10_000
+    _dump(str(tmp_path / "summary.json"), ctx.summary)
+    json.loads((tmp_path / "summary.json").read_text())
