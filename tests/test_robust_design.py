@@ -1,0 +1,57 @@
+"""The course's H-infinity and mu controllers: Sect. IV's claims, checked on the simulator."""
+import numpy as np
+import pytest
+
+from pendcon_course import evaluation as ev
+from pendcon_course.robust.analysis import disturbance_metrics, rolloff
+from pendcon_course.robust.design import hinf_design, mu_design, robustness
+
+
+@pytest.fixture(scope="module")
+def hinf():
+    return hinf_design()
+
+
+@pytest.fixture(scope="module")
+def mu():
+    return mu_design()
+
+
+def test_hinf_design_is_verified_and_has_no_needlessly_fast_poles(hinf):
+    assert hinf.info["norm_sweep"] <= hinf.info["gamma"] * (1 + 1e-6)
+    assert hinf.info["gamma"] == pytest.approx(1.03 * hinf.info["gamma_opt"], rel=0.2)
+    assert np.max(np.abs(hinf.K.poles())) < 1e4          # the plant's own fastest pole is 2857 rad/s
+    assert ev.is_stable(hinf.K, ev.evaluation_plants()["nominal"])
+    assert ev.is_stable(hinf.K, ev.evaluation_plants()["extended"])
+    assert hinf.K.input_labels == ["delta", "phi"] and hinf.K.output_labels == ["u"]
+
+
+def test_hinf_beats_h2_and_pole_placement_on_the_disturbance(hinf):
+    from pendcon_course.designs import h2, pole_placement
+    _, mh = disturbance_metrics(hinf.K, "extended", 3.0)
+    assert mh["survives"]
+    for other in (h2().K, pole_placement().K):
+        _, mo = disturbance_metrics(other, "extended", 3.0)
+        assert (not mo["survives"]) or mh["peak_phi"] < 0.7 * mo["peak_phi"]
+
+
+def test_ti_rolloff_is_steeper_than_pole_placement(hinf):
+    from pendcon_course.designs import pole_placement
+    assert rolloff(hinf.K) < rolloff(pole_placement().K) - 15.0
+
+
+def test_mu_controller_is_robust_where_hinf_is_not(hinf, mu):
+    rh, rm = robustness(hinf.K), robustness(mu.K)
+    assert rm["stable"] and rh["stable"]
+    assert rm["RS"]["peak"] < 1.0 < rh["RS"]["peak"]
+    assert rm["RP"]["peak"] < 0.75 * rh["RP"]["peak"]
+    assert mu.info["mu_peak"] == pytest.approx(
+        max(h["mu_peak"] for h in mu.info["history"] if h["iteration"] == mu.info["best_iteration"]),
+        rel=0.01)
+    # the all-pass: H-infinity loses the pendulum, mu hardly changes
+    _, h_all = disturbance_metrics(hinf.K, "allpass", 2.0)
+    _, m_all = disturbance_metrics(mu.K, "allpass", 2.0)
+    _, m_ext = disturbance_metrics(mu.K, "extended", 2.0)
+    assert not h_all["survives"]
+    assert m_all["survives"] and m_all["peak_phi"] < 1.3 * m_ext["peak_phi"]
+    assert ev.is_stable(mu.K, ev.evaluation_plants()["allpass"])
