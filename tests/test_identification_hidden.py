@@ -62,3 +62,16 @@ def test_effect_outside_the_catalogue_is_unexplained(tmp_path):
     # friction can imitate
     d = _blind(tmp_path, Effect("none"), 7, deviations={"m2": 1.4})
     assert d.cause == "unexplained", d.evidence
+
+
+def test_delay_and_lag_alike_in_slow_data_are_both_named():
+    # with only the 1 ms records (long step, 50 rad/s sine) a 6 ms dead time and a 6 ms lag look
+    # alike: the diagnosis must say so and rank both, each with its parameter near the truth
+    recs = section_ii_experiments(ReferenceRig(seed=5, effect=Effect("delay", {"tau": 0.006})))
+    d = diagnose([recs["step_long"], recs["sine_50"]])
+    named = {d.cause, *d.ties}
+    assert named == {"delay", "actuator_lag"}, (d.cause, d.ties, d.evidence)
+    assert "equally well" in d.evidence
+    ranked = {c["cause"]: c["parameters"] for c in d.candidates[:2]}
+    assert set(ranked) == {"delay", "actuator_lag"}
+    assert ranked["delay"]["tau"] == pytest.approx(0.006, rel=0.25)

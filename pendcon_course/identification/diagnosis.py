@@ -68,6 +68,7 @@ class Diagnosis:
     simulations: dict = field(default_factory=dict)       # "nominal"/cause -> [(N, 2) per record]
     elapsed: float = 0.0
     n_sim: dict = field(default_factory=dict)             # cause -> simulations its fit took
+    not_used: list = field(default_factory=list)          # paths of records left out (closed loop)
 
     @property
     def plant(self) -> Plant:
@@ -91,7 +92,8 @@ class Diagnosis:
         lines.append(f"{'file':28s} {'fit before %':>12s} {'fit after %':>12s}")
         for p in self.fit_before:
             b, a = self.fit_before[p], self.fit_after[p]
-            lines.append(f"{p:28s} {_fmtp(b):>12s} {_fmtp(a):>12s}")
+            note = "  (closed loop: open-loop simulation of its u; not used)" if p in self.not_used else ""
+            lines.append(f"{p:28s} {_fmtp(b):>12s} {_fmtp(a):>12s}{note}")
         if self.amplitude_errors:
             lines.append("")
             lines.append("amplitude error measured - simulated at the sine frequencies [dB]:")
@@ -160,12 +162,13 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     nom_all = [simulate_record(plant, r) for r in records]
     idx = [i for i, r in enumerate(records) if r.experiment in OPEN_LOOP]
     recs = [records[i] for i in idx]
+    not_used = [keys[i] for i in range(len(records)) if i not in idx]
     ym = [y_all[i] for i in idx]
     ynom = [nom_all[i] for i in idx]
     sig = [np.array([sel.noise_sigma(y[:, 0]), sel.noise_sigma(y[:, 1])]) for y in ym]
     nfit = [sel.split(len(r)) for r in recs]
     diag = Diagnosis("unexplained", {}, {}, {}, [], "", plants={"nominal": plant},
-                     simulations={"nominal": nom_all})
+                     simulations={"nominal": nom_all}, not_used=not_used)
     if not recs:
         for k, r, ys in zip(keys, records, nom_all):
             f = record_fit(r, ys)["mean"]
@@ -272,7 +275,7 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
            f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} noise variances (z = {s['z']:.0f}).")
     if ties:
         t = ties[0]
-        txt += (f" {t.replace('_', ' ')} ({_par_text(t, fits[t].parameters)}, misfit "
+        txt += (f" {t.replace('_', ' ').capitalize()} ({_par_text(t, fits[t].parameters)}, misfit "
                 f"{scored[t]['misfit']:.3g}) explains the data equally well: through the encoders the two "
                 f"look alike, and a faster or higher-frequency experiment is needed to tell them apart.")
     else:
