@@ -8,6 +8,8 @@ experiment results go to ``summary["sect3"]``.
 """
 from __future__ import annotations
 
+import math
+
 from ..evaluation import controller_facts
 from ..report import controller_json
 from .experiments import AGGRESSIVE, aggressive_vs_acceptable, stability_boundary, sigma_w_tradeoff
@@ -32,7 +34,8 @@ def contribute(ctx) -> None:
         ctx.controllers[name] = controller_json(d.K, d.settings)
         ctx.objects[name] = d.K
         ctx.summary["controllers"][name] = controller_facts(d.K, d.settings.get("config", "double"))
-    rows = sigma_w_tradeoff()
+    rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
+            for r in sigma_w_tradeoff()]
     b = stability_boundary()
     ctx.summary["sect3"] = {
         "aggressive_vs_acceptable": aggressive_vs_acceptable(),
@@ -43,5 +46,6 @@ def contribute(ctx) -> None:
     for name, fn in (("fig_3_1", fig_3_1), ("fig_3_2", fig_3_2)):
         fig = fn(ctx.figure_path(name))
         plt.close(fig)
-    fig = fig_sigma_w(ctx.figure_path("fig_3_sigma_w"), rows=rows)
+    fig = fig_sigma_w(ctx.figure_path("fig_3_sigma_w"),
+                      rows=[{k: (float("nan") if v is None else v) for k, v in r.items()} for r in rows])
     plt.close(fig)
