@@ -202,7 +202,7 @@ def sensitivity_peak(K, plant) -> float:
     """||S_i||_inf of the closed loop by python-control's L-infinity norm (independent of the grid)."""
     A, B, C, D = closed_loop_matrix(K, plant)
     # S_i maps d to u_total = u: u = K y + d, so the "u" output of closed_loop is S_i d
-    s = ct.ss(A, B, C[2:3], D[2:3])
+    s = ct.ss(A, B, C[2:3], D[2:3], inputs=["d"], outputs=["u"], name="S_i")
     return float(ct.linfnorm(s)[0])
 
 
@@ -214,7 +214,8 @@ def stability_margins(K, plant) -> dict:
     """
     K = _check_K(K)
     G = lti(plant)
-    L = -(ct.ss(K.A, K.B, K.C, K.D) * ct.ss(G.A, G.B, G.C, G.D))
+    KG = ct.ss(K.A, K.B, K.C, K.D) * ct.ss(G.A, G.B, G.C, G.D)
+    L = ct.ss(KG.A, KG.B, -KG.C, -KG.D, inputs=["u_in"], outputs=["u_back"], name="L_i")
     with np.errstate(all="ignore"):
         gm, pm, _, wg, wp, _ = ct.stability_margins(L)
     dist, wd = nyquist_distance(K, plant)
