@@ -54,7 +54,7 @@ def test_agrees_with_python_control_on_a_small_problem():
 
 
 def test_rank_deficient_d12_is_a_clear_error():
-    # z does not contain u: python-control's hinfsyn never returns here
+    # z does not contain u (python-control 0.10.2 blames D21 here, which is fine)
     P = ct.ss([[1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [1.0, 0.0]])
     with pytest.raises(HinfError, match="D12 is rank deficient"):
         hinfsyn(P, 1, 1)

@@ -6,13 +6,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import pytest  # noqa: E402
-
 from pendcon_course.report import ReportContext  # noqa: E402
 from pendcon_course.robust import report_part  # noqa: E402
 
 
-@pytest.mark.slow
 def test_contribute_adds_hinf_and_mu(tmp_path):
     ctx = ReportContext(str(tmp_path))
     report_part.contribute(ctx)

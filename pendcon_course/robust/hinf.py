@@ -293,11 +293,15 @@ def hinfsyn(P, nmeas: int, ncon: int, **kw):
 
     Examples
     --------
+    Robust stabilisation of G = 1/(s - 1) against additive uncertainty: z = u, y = G u + w, so the
+    closed loop is K S, whose smallest norm is 2 p / b = 2 (Glover 1986):
+
     >>> import control as ct
     >>> from pendcon_course.robust import hinfsyn
-    >>> # mixed sensitivity for G = 1/(s - 1): z = (W1 (r - G u)... a minimal plant:
-    >>> P = ct.ss([[1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
-    >>> K, gamma = hinfsyn(ct.ss(P.A, P.B, P.C, [[0.0, 1.0], [1.0, 0.0]]) , 1, 1)  # doctest: +SKIP
+    >>> P = ct.ss([[1.0]], [[0.0, 1.0]], [[0.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+    >>> K, gamma = hinfsyn(P, 1, 1)
+    >>> 2.0 < gamma < 2.1
+    True
     """
     r = hinf_synthesis(P, nmeas, ncon, **kw)
     return r.K, r.gamma
