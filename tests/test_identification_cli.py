@@ -4,6 +4,9 @@ import json
 import subprocess
 import sys
 
+import pytest
+
+from pendcon_course.extension import identified_resonance
 from pendcon_course.identification.regenerate import bundled_files
 
 KEYS = {"cause", "parameters", "fit_before", "fit_after", "candidates", "evidence"}
@@ -23,6 +26,9 @@ def test_diagnose_json_on_the_bundled_data():
     assert set(obj) == KEYS
     assert obj["cause"] == "resonance"
     assert set(obj["parameters"]) == {"omega", "damping", "k"}
+    res, _ = identified_resonance()       # the bundled extension came from this same diagnosis
+    assert obj["parameters"]["omega"] == pytest.approx(res.omega, rel=1e-3)
+    assert obj["parameters"]["k"] == pytest.approx(res.k, rel=1e-3)
     assert set(obj["fit_before"]) == set(files) == set(obj["fit_after"])
     assert {c["cause"] for c in obj["candidates"]} == {"resonance", "delay", "actuator_lag", "gain",
                                                        "friction"}

@@ -132,16 +132,15 @@ def initial_guess(cand: Candidate, points, plant: Plant) -> dict:
         return {"T": float(grid[int(np.argmin(cost))])}
     # resonance: H = 1 + k G(s), G = s^2 / (s^2 + 2 d w s + w^2): linear in k for given (w, d)
     s = 1j * w
-    best = (np.inf, None)
-    for wi in np.geomspace(400.0, 15000.0, 400):
-        for d in np.geomspace(0.005, 0.5, 25):
-            G = s ** 2 / (s ** 2 + 2 * d * wi * s + wi * wi)
-            k = float(np.sum(wt * (np.conj(G) * (R - 1)).real) / max(np.sum(wt * np.abs(G) ** 2), 1e-300))
-            k = float(np.clip(k, 0.6, 2900.0))
-            c = float(np.sum(wt * np.abs(R - 1 - k * G) ** 2))
-            if c < best[0]:
-                best = (c, {"omega": float(wi), "damping": float(d), "k": k})
-    return best[1]
+    wi = np.geomspace(400.0, 15000.0, 400)[:, None, None]
+    d = np.geomspace(0.005, 0.5, 25)[None, :, None]
+    G = s ** 2 / (s ** 2 + 2 * d * wi * s + wi * wi)                       # (n_omega, n_d, n_points)
+    k = np.sum(wt * (np.conj(G) * (R - 1)).real, axis=2) / np.maximum(np.sum(wt * np.abs(G) ** 2, axis=2),
+                                                                       1e-300)
+    k = np.clip(k, 0.6, 2900.0)
+    cost = np.sum(wt * np.abs(R - 1 - k[:, :, None] * G) ** 2, axis=2)
+    i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+    return {"omega": float(wi[i, 0, 0]), "damping": float(d[0, j, 0]), "k": float(k[i, j])}
 
 
 def _neutral(cand):
