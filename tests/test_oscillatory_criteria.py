@@ -57,7 +57,7 @@ def test_h2_grows_past_the_end_stop_and_falls(Ks):
     assert 5.0 < c["fell_at"] < 14.0
 
 
-def test_notch_rejects_the_spring_better_than_pole_placement(Ks):
+def test_notch_and_pole_placement_meet_criterion_3_notch_smaller_by_mode_shape(Ks):
     cn, cp = criteria(Ks["hinf_notch"]), criteria(Ks["pole_placement_bar"])
     assert cn["criterion_2"] and cp["criterion_2"]
     assert cn["criterion_3"] == "fulfilled"
