@@ -77,3 +77,18 @@ def test_infeasible_problem_raises():
     P = ct.ss([[1.0]], [[1.0, 1.0]], [[0.0], [0.0]], [[0.0, 1.0], [1.0, 0.0]])
     with pytest.raises(HinfError):
         musyn(P, 1, 1, [(1, 1)], np.logspace(-2, 2, 41))
+
+
+def test_full_block_and_nonsquare_structures():
+    import control as ct
+    b = _bench()
+    P = b.distillation_plant()
+    # a full 2x2 input uncertainty instead of two scalars: mu can only be larger (fewer D-scales)
+    K, info = musyn(P, 2, 2, [(2, 2), (2, 2)], b.OMEGA, max_iter=4)
+    A = closed_loop_matrices(P, K, 2, 2)[0]
+    assert np.all(np.linalg.eigvals(A).real < 0) and info["stable"]
+    assert 1.0 < info["mu_peak"] <= info["history"][0]["mu_peak"] * (1 + 1e-9)
+    # a non-square block: both uncertainty outputs feed one perturbation input (Delta is 1 x 2)
+    Pn = ct.ss(P.A, np.delete(P.B, 1, axis=1), P.C, np.delete(P.D, 1, axis=1))
+    K2, info2 = musyn(Pn, 2, 2, [(2, 1), (2, 2)], b.OMEGA, max_iter=3)
+    assert info2["stable"] and np.isfinite(info2["mu_peak"])
