@@ -83,3 +83,14 @@ def test_bad_input_is_one_clear_line(kw, match):
     with pytest.raises(ValueError, match=match) as exc:
         pole_placement(**kw)
     assert "\n" not in str(exc.value)
+
+
+def test_slower_differentiators_give_a_less_damped_pair():
+    # paper: larger T_0 -> a complex pole pair with a possibly small damping
+    damp = []
+    for gamma in (0.01, 0.05, 0.1, 0.2, 0.4):
+        ev = closed_loop_poles(pole_placement(0.5, gamma).K, up_up())
+        c = ev[np.abs(ev.imag) > 1e-6]
+        damp.append(float(np.min(-c.real / np.abs(c))))
+    assert all(a > b for a, b in zip(damp, damp[1:]))
+    assert damp[0] > 0.8 and damp[-1] < 0.05
