@@ -22,7 +22,6 @@ straight into D11.
 from __future__ import annotations
 
 import control as ct
-import numpy as np
 
 from .weights import HinfWeights, DEFAULT_WEIGHTS, w1_tf, w2_tf
 

@@ -53,13 +53,11 @@ def closed_loop_matrices(P, K, nmeas: int, ncon: int):
     if np.linalg.cond(R) > 1e12:
         raise ValueError("closed loop is ill-posed: I - D22 Dk is singular")
     Ri = np.linalg.inv(R)
-    S = np.eye(ncon) + Dk @ Ri @ D22            # (I - Dk D22)^-1
     # y = Ri (C2 x + D22 Ck xk + D21 w) ; u = Ck xk + Dk y
     Cy = np.hstack([Ri @ C2, Ri @ D22 @ Ck])
     Dy = Ri @ D21
     Cu = np.hstack([Dk @ Ri @ C2, Ck + Dk @ Ri @ D22 @ Ck])
     Du = Dk @ Ri @ D21
-    del S
     n = A.shape[0]
     Acl = np.block([[A, np.zeros((n, nk))], [np.zeros((nk, n)), Ak]])
     Acl = Acl + np.vstack([B2 @ Cu, Bk @ Cy])

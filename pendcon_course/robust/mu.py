@@ -52,7 +52,6 @@ def _pad(M, bl):
     sizes = [max(a, b) for a, b in bl]
     n = sum(sizes)
     Z = np.zeros((n, n), dtype=complex)
-    r0 = c0 = 0
     ro = co = 0
     rows, cols = [], []
     for (a, b), s in zip(bl, sizes):

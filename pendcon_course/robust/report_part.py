@@ -18,7 +18,8 @@ __all__ = ["contribute", "robust_facts"]
 
 
 def _jsonable_settings(s):
-    return {k: v for k, v in s.items()}
+    """A copy of a design's settings (plain numbers, strings, lists and dicts only)."""
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in s.items()}
 
 
 def robust_facts(design, rob) -> dict:
