@@ -28,11 +28,19 @@ def test_hinf_design_is_verified_and_has_no_needlessly_fast_poles(hinf):
 
 def test_hinf_beats_h2_and_pole_placement_on_the_disturbance(hinf):
     from pendcon_course.designs import h2, pole_placement
-    _, mh = disturbance_metrics(hinf.K, "extended", 3.0)
-    assert mh["survives"]
+    plant = ev.evaluation_plants()["extended"]
+
+    def run(K):
+        r = ev.disturbance_response(K, plant, t_final=5.0)
+        e = r.phi - np.pi
+        return (not r.aborted), float(np.max(np.abs(e))), ev.settling_time(r.t, e)
+
+    ok, peak, ts = run(hinf.K)
+    assert ok and ts is not None
     for other in (h2().K, pole_placement().K):
-        _, mo = disturbance_metrics(other, "extended", 3.0)
-        assert (not mo["survives"]) or mh["peak_phi"] < 0.7 * mo["peak_phi"]
+        ok_o, peak_o, ts_o = run(other)
+        # "clearly better": the other falls, or it has a larger peak and settles at least 2x slower
+        assert (not ok_o) or (peak < peak_o and (ts_o is None or ts < 0.5 * ts_o))
 
 
 def test_ti_rolloff_is_steeper_than_pole_placement(hinf):
