@@ -29,7 +29,8 @@ def test_notch_peak_matches_the_closed_form(w_s, d_N, w_d):
 
 
 @pytest.mark.parametrize("args,msg", [((0.0, 0.3, 1.0), "w_s"), ((12.0, 1.0, 1.0), "d_N must be below 1"),
-                                      ((12.0, 0.3, float("nan")), "w_d"), (("x", 0.3, 1.0), "w_s must be a number")])
+                                      ((12.0, 0.3, float("nan")), "w_d"),
+                                      (("x", 0.3, 1.0), "w_s must be a number")])
 def test_bad_notch_parameters_are_refused_in_one_line(args, msg):
     with pytest.raises(ValueError, match=msg) as e:
         notch_weight(*args)

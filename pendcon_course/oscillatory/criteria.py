@@ -14,11 +14,13 @@
    PWM lag and the IdHFDyn) starts upright at rest with the spring at its end stop z = z_max. The
    spring's contribution to phi at maximum amplitude is A_spring = z_max |phi / z|, the ratio of the
    Hann-windowed lock-in amplitudes of phi and z at the spring mode's frequency over :data:`WINDOW` =
-   (0.5 s, 3.5 s) (:func:`oscillation_amplitude`; phi and z decay together, so the ratio does not
-   depend on the window, and the friction limit cycle at 3-6 rad/s stays outside the lock-in's
-   main lobe). It is compared with what the paper compares it with, the permanent oscillation that Coulomb friction
-   causes anyway (peak |phi - pi| over the last 5 s of a run kicked by 0.02 rad, no deflection, on the
-   same plant): ratio rho = A_spring / A_friction. Fulfilled for rho <= :data:`ALMOST_COMPLETE`
+   (0.5 s, 3.5 s) (:func:`oscillation_amplitude`; phi and z of one mode decay together, so the ratio
+   hardly depends on the window, and the friction limit cycle at 3-6 rad/s stays outside the
+   lock-in's main lobe). With friction, phi partly sticks and the measured ratio falls below the
+   linear mode shape (``phi_spring_amplitude_linear``, reported beside it). A_spring is compared with
+   what the paper compares it with, the permanent oscillation that Coulomb friction causes anyway
+   (peak |phi - pi| over the last 5 s of a run kicked by 0.02 rad, no deflection, on the same
+   plant): ratio rho = A_spring / A_friction. Fulfilled for rho <= :data:`ALMOST_COMPLETE`
    = 0.2, *partially* for rho <= 1 (the spring's part no larger than friction's), not fulfilled
    beyond, or when the pendulum falls or the spring grows.
 
@@ -40,11 +42,11 @@ from ..evaluation import FALL_ANGLE, _check_K, closed_loop_poles
 from ..mechanics import equilibrium_state
 from ..parameters import NOMINAL, PlantParameters
 from ..simulate import SimResult, simulate
-from .plants import bar_plant, spring_frequency, spring_plant
+from .plants import bar_plant, spring_plant
 
 __all__ = ["criteria", "spring_mode", "pendulum_pole_shift", "deflection_run", "oscillation_amplitude",
-           "decay_rate", "mode_shape_ratio", "spring_transmission", "friction_amplitude", "SpringMode", "PENDULUM_BAND",
-           "MODERATE_SHIFT", "SMALL_DAMPING", "ALMOST_COMPLETE", "WINDOW", "T_FINAL"]
+           "decay_rate", "mode_shape_ratio", "spring_transmission", "friction_amplitude", "SpringMode",
+           "PENDULUM_BAND", "MODERATE_SHIFT", "SMALL_DAMPING", "ALMOST_COMPLETE", "WINDOW", "T_FINAL"]
 
 PENDULUM_BAND = 100.0
 """|s| [rad/s] below which a bar-loop pole counts as a pendulum pole (criterion 1)."""
@@ -193,7 +195,8 @@ def criteria(K, params: PlantParameters = NOMINAL, t_final: float = T_FINAL) -> 
     Keys: ``pole_shift`` [-], ``criterion_1``; ``spring_pole`` [re, im] [1/s], ``spring_damping`` [-],
     ``spring_frequency`` [rad/s], ``criterion_2``; ``phi_spring_amplitude`` [rad] (A_spring, from
     the nonlinear run), ``phi_spring_amplitude_linear`` [rad] (z_max times the mode shape of the
-    linear spring pole), ``measured_frequency`` [rad/s], ``friction_amplitude`` [rad] (A_friction), ``rho`` [-],
+    linear spring pole), ``measured_frequency`` [rad/s], ``friction_amplitude`` [rad] (A_friction),
+    ``rho`` [-],
     ``falls`` (and ``fell_at`` [s]), ``z_peak`` [m] (largest |z| of the run), ``exceeds_end_stop``,
     ``criterion_3`` ("fulfilled", "partially" or "not fulfilled").
     """
