@@ -87,3 +87,45 @@ def test_bad_structures_are_clear_errors():
         check_blocks([(0, 1)])
     with pytest.raises(ValueError, match="pairs"):
         check_blocks([1, 2])
+
+
+def _allpass_interpolant(delta0, w0):
+    """A stable real-rational delta(s), |delta(j w)| = |delta0| for all w, delta(j w0) = delta0."""
+    import control as ct
+    r, th = abs(delta0), np.angle(delta0)
+    if abs(np.sin(th)) < 1e-12:
+        return ct.ss([], [], [], [[r * np.sign(np.cos(th))]])
+    if th < 0:                      # phase of (a - s)/(a + s) at j w0 is -2 atan(w0 / a)
+        a, sgn = w0 / np.tan(-th / 2), 1.0
+    else:
+        a, sgn = w0 / np.tan((np.pi - th) / 2), -1.0
+    return ct.ss(ct.tf([-sgn * r, sgn * r * a], [1.0, a]))
+
+
+def test_rs_peak_is_where_a_real_perturbation_destabilises_the_pendulum():
+    """mu of the W_Delta channel says the H-infinity loop loses stability for a perturbation of size
+    1/mu_peak: build that perturbation as a stable transfer function, close it around the loop and
+    find the closed-loop pole on the imaginary axis; a slightly smaller one leaves the loop stable."""
+    import control as ct
+    from scipy.optimize import minimize_scalar
+    from pendcon_course.robust.design import hinf_design
+    from pendcon_course.robust.genplant import generalized_plant
+    from pendcon_course.robust.lft import FreqResp, lower_lft
+    from pendcon_course.robust.uncertainty import w_delta
+    K = hinf_design().K
+    N = lower_lft(generalized_plant(w_delta=w_delta()), K, 2, 1)
+    N11 = ct.ss(N.A, N.B[:, :1], N.C[:1], N.D[:1, :1])
+    F = FreqResp(N11.A, N11.B, N11.C, N11.D)
+    w = np.logspace(-1, 4, 2000)
+    k = int(np.argmax(np.abs(F(w)[:, 0, 0])))
+    r = minimize_scalar(lambda lw: -abs(F([np.exp(lw)])[0, 0, 0]),
+                        bounds=(np.log(w[k - 1]), np.log(w[k + 1])), method="bounded",
+                        options={"xatol": 1e-12})
+    w0 = float(np.exp(r.x))
+    n0 = F([w0])[0, 0, 0]
+    mu_rs = mu_sweep(N11, [(1, 1)], [w0]).peak
+    assert mu_rs == pytest.approx(abs(n0), rel=1e-9)
+    delta = _allpass_interpolant(1.0 / n0, w0)           # det(1 - N11 delta) = 0 at j w0
+    poles = ct.feedback(N11, delta, sign=+1).poles()
+    assert np.min(np.abs(poles - 1j * w0)) < 1e-4 * w0
+    assert np.all(ct.feedback(N11, 0.97 * delta, sign=+1).poles().real < 0)
