@@ -321,14 +321,26 @@ def _closed(spec: dict, dev: Device) -> Experiment:
 
 
 def serve(port: int, realtime: bool = False, seed: int | None = None) -> None:
-    """Serve the emulator on 127.0.0.1:``port`` until Ctrl-C or a client's SHUTDOWN."""
-    emu = Emulator(port, realtime=realtime, seed=seed)
-    print(f"rig-emulator: listening on {emu.url} ({'real time' if realtime else 'fast'}, "
-          f"seed {emu.seed}); Ctrl-C to stop", flush=True)
+    """Serve the emulator on 127.0.0.1:``port`` until Ctrl-C, SIGTERM or a client's SHUTDOWN."""
+    import signal
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt
+
+    old = None
+    if threading.current_thread() is threading.main_thread():
+        old = signal.signal(signal.SIGTERM, _term)
+    emu = None
     try:
+        emu = Emulator(port, realtime=realtime, seed=seed)
+        print(f"rig-emulator: listening on {emu.url} ({'real time' if realtime else 'fast'}, "
+              f"seed {emu.seed}); Ctrl-C to stop", flush=True)
         emu.serve_forever()
     except KeyboardInterrupt:
         pass
     finally:
-        emu.stop()
+        if emu is not None:
+            emu.stop()
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
         print("rig-emulator: stopped", flush=True)

@@ -13,7 +13,7 @@ Examples
 >>> from pendcon_course.rig import protocol as p
 >>> f = p.encode(p.HEARTBEAT, 7)
 >>> f.hex()
-'a50000070002d3c3e0d1'
+'a50000070002b480632d'
 >>> r = p.FrameReader(); r.feed(f); [(m.type, m.seq) for m in r.frames()]
 [(2, 7)]
 """

@@ -216,8 +216,6 @@ class SerialRig(Rig):
                     if left <= 0:
                         break
                     self._cv.wait(left)
-                if self._error is not None:
-                    raise RigError(f"{self.url}: {self._error}")
                 if key in self._replies:
                     typ, body = self._replies.pop(key)
                     if typ == P.NAK:
@@ -225,6 +223,8 @@ class SerialRig(Rig):
                         raise RigError(body[1:].decode(errors="replace")
                                        or P.ERRORS.get(code, f"error {code}"))
                     return body
+                if self._error is not None:
+                    raise RigError(f"{self.url}: {self._error}")
             if attempt < self.retries:
                 self._send(msg_type, payload, seq=seq)
         raise RigError(f"{self.url}: no answer to {P.NAMES.get(msg_type, msg_type)} within "
