@@ -5,7 +5,8 @@ CONTRACT describes. The plant part is here; the other parts are contributed, in 
 
 1. :mod:`pendcon_course.identification.report_part` (the extension, fit_before/fit_after per file),
 2. :mod:`pendcon_course.designs.report_part` (pole placement, LQ, H2 and their Sect. III figures),
-3. :mod:`pendcon_course.robust.report_part` (H-infinity, mu, the Sect. V notch design, Fig. 4.2-5.x),
+3. :mod:`pendcon_course.robust.report_part` (H-infinity, mu, Fig. 4.2-4.5),
+4. :mod:`pendcon_course.oscillatory.report_part` (the Sect. V bar designs and the notch W_d, Fig. 5.1-5.3),
 
 each a ``contribute(ctx: ReportContext) -> None``. Every controller's closed-loop facts come from the
 one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable.
@@ -28,7 +29,8 @@ __all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_jso
 
 PARTS = ("pendcon_course.identification.report_part",
          "pendcon_course.designs.report_part",
-         "pendcon_course.robust.report_part")
+         "pendcon_course.robust.report_part",
+         "pendcon_course.oscillatory.report_part")
 
 
 @dataclass
