@@ -38,7 +38,9 @@ ones the low-frequency information (friction)."""
 
 
 def _r(x, nd=4):
-    return None if x is None else float(f"{x:.{nd}g}")
+    """Round to ``nd`` significant digits for the JSON; None for missing or non-finite values (a
+    simulation that diverged has no fit), so the output stays valid JSON."""
+    return None if x is None or not np.isfinite(x) else float(f"{x:.{nd}g}")
 
 
 @dataclass
