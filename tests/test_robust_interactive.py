@@ -37,6 +37,17 @@ def test_mu_run_reports_progress_and_analysis_follows_T_A():
     assert lines[-1].startswith("done: peak mu")
     v = mu_analysis_update({"mu": d.K}, T_A=0.002)
     assert v.ok and set(v.curves["mu"]) >= {"RS", "NP", "RP", "omega"}
-    draw_mu(v)
+    assert v.responses["mu"][0][-1] > 1.9
+    assert len(draw_mu(v).axes) == 3
+    # a smaller T_A shrinks W_Delta: robust stability can only get easier
+    v4 = mu_analysis_update({"mu": d.K}, T_A=0.004, simulate=False)
+    assert v.curves["mu"]["RS"]["peak"] < v4.curves["mu"]["RS"]["peak"]
+    # performance-weight sliders change NP, not RS
+    v5 = mu_analysis_update({"mu": d.K}, T_A=0.004, simulate=False, k1=800.0)
+    assert v5.curves["mu"]["RS"]["peak"] == v4.curves["mu"]["RS"]["peak"]
+    assert v5.curves["mu"]["NP"]["peak"] < v4.curves["mu"]["NP"]["peak"]
+    bad_view = mu_analysis_update({"mu": d.K}, T_A=-1.0)
+    assert not bad_view.ok and bad_view.message.startswith("cannot analyse")
+    draw_mu(bad_view)
     bad = []
     assert mu_run(T_A=-1.0, progress=bad.append) is None and bad[0].startswith("no mu controller")

@@ -158,6 +158,7 @@ class MuView:
     T_A: float
     curves: dict = field(default_factory=dict)     # label -> robustness() dict
     seconds: float = 0.0
+    responses: dict = field(default_factory=dict)  # label -> (t, phi - pi, u) with the all-pass
 
 
 def mu_run(weights: HinfWeights | None = None, T_A: float = 0.004, progress=print, **kw):
@@ -179,48 +180,86 @@ def mu_run(weights: HinfWeights | None = None, T_A: float = 0.004, progress=prin
 
 
 def mu_analysis_update(controllers: dict, weights: HinfWeights | None = None,
-                       T_A: float = 0.004) -> MuView:
-    """RS/NP/RP mu curves of every controller (label -> K) for the uncertainty of T_A [s]; fast
-    (no synthesis), so it can follow a slider."""
+                       T_A: float = 0.004, simulate: bool = True, t_final: float = 2.0,
+                       **changes) -> MuView:
+    """RS/NP/RP mu curves of every controller (label -> K) for the uncertainty of T_A [s] and the
+    performance weights (``weights`` changed by ``changes``), and, with ``simulate``, each one's 6 V
+    disturbance response with the all-pass T_A before the amplifier. No synthesis: fast enough to
+    follow a slider. Never raises for bad input: ``ok = False`` and a one-line message."""
     t0 = time.perf_counter()
     try:
-        wt = weights or DEFAULT_WEIGHTS
-        curves = {k: robustness(K, wt, T_A, omega=np.logspace(-2, 5, 120)) for k, K in controllers.items()}
-    except (ValueError, HinfError) as exc:
+        wt = (weights or DEFAULT_WEIGHTS).with_(**changes)
+        curves = {k: robustness(K, wt, T_A, omega=np.logspace(-2, 5, 120))
+                  for k, K in controllers.items()}
+    except (ValueError, TypeError, HinfError) as exc:
         return MuView(False, f"cannot analyse: {exc}", T_A, seconds=time.perf_counter() - t0)
+    responses = {}
+    if simulate:
+        for k, K in controllers.items():
+            r = _simulate(K, T_A, t_final)
+            responses[k] = (r.t, r.phi - np.pi, r.u)
     msg = "; ".join(f"{k}: RS {c['RS']['peak']:.2f}, NP {c['NP']['peak']:.2f}, RP {c['RP']['peak']:.2f}"
                     for k, c in curves.items())
-    return MuView(True, msg, T_A, curves, time.perf_counter() - t0)
+    return MuView(True, msg, T_A, curves, time.perf_counter() - t0, responses)
 
 
 def draw_mu(view: MuView, fig=None):
-    """Robust stability (left) and robust performance (right) for a MuView."""
+    """RS (left) and RP with NP dotted (middle) over frequency, and the all-pass disturbance
+    responses (right) of a MuView. Returns the figure."""
     import matplotlib.pyplot as plt
-    from .plots import fig_4_5
+    if fig is None:
+        fig = plt.figure(figsize=(11, 3.6))
+    fig.clf()
     if not view.ok:
-        fig = fig or plt.figure(figsize=(9, 3.5))
-        fig.clf()
         fig.text(0.05, 0.5, view.message, color="C3")
         return fig
-    if fig is not None:
-        plt.close(fig)
-    return fig_4_5(view.curves)
+    ax = fig.subplots(1, 3)
+    for i, (label, rb) in enumerate(view.curves.items()):
+        c = f"C{i}"
+        ax[0].semilogx(rb["omega"], rb["RS"]["mu"], c, label=label)
+        ax[1].semilogx(rb["omega"], rb["RP"]["mu"], c, label=label)
+        ax[1].semilogx(rb["omega"], rb["NP"]["mu"], c + ":")
+        if label in view.responses:
+            t, e, _ = view.responses[label]
+            ax[2].plot(t, e, c, label=label)
+    ax[0].set_title("robust stability (mu)")
+    ax[1].set_title("robust performance (NP dotted)")
+    ax[2].set_title(f"6 V disturbance, all-pass T_A = {view.T_A * 1e3:.1f} ms")
+    ax[2].set_ylabel("phi - pi [rad]")
+    ax[2].set_xlabel("t [s]")
+    ax[2].set_ylim(-1, 1)
+    for a in ax[:2]:
+        a.axhline(1.0, color="k", lw=0.8)
+        a.set_xlabel("omega [rad/s]")
+        a.grid(True, which="both", alpha=0.3)
+    for a in ax:
+        a.legend(fontsize=7)
+    ax[2].grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
 
 
 def mu_widget(controllers: dict, weights: HinfWeights | None = None):
-    """A T_A slider redrawing the RS/NP/RP curves of ``controllers`` (label -> K) for the new
-    uncertainty weight, and a button that re-runs the D-K iteration with progress printed."""
+    """Sliders for the performance weights and T_A redraw the RS/NP/RP curves of ``controllers``
+    (label -> K) and their all-pass disturbance responses (no synthesis, well under 1 s); the button
+    re-runs the D-K iteration for the current weights and T_A, printing each iteration, and adds the
+    new controller."""
     import ipywidgets as w
     import matplotlib.pyplot as plt
     from IPython.display import display
+    base = weights or DEFAULT_WEIGHTS
+    sliders = {k: _log_slider(k, lo, hi, getattr(base, k)) for k, (lo, hi) in WEIGHT_SLIDERS.items()}
     ta = w.FloatLogSlider(value=0.004, base=10, min=-3.3, max=-1.7, step=0.05,
                           description="T_A [s]", continuous_update=False)
-    button = w.Button(description="run D-K for this T_A")
+    button = w.Button(description="run D-K (weights, T_A)")
     out, log, status = w.Output(), w.Output(), w.Label()
     ctrl = dict(controllers)
 
+    def current():
+        return base.with_(**{k: s.value for k, s in sliders.items()})
+
     def redraw(_=None):
-        view = mu_analysis_update(ctrl, weights, ta.value)
+        view = mu_analysis_update(ctrl, current(), ta.value)
         status.value = f"{view.message}   ({view.seconds:.2f} s)"
         with out:
             out.clear_output(wait=True)
@@ -231,12 +270,14 @@ def mu_widget(controllers: dict, weights: HinfWeights | None = None):
     def run(_):
         with log:
             log.clear_output()
-            d = mu_run(weights, ta.value)
+            d = mu_run(current(), ta.value)
         if d is not None:
             ctrl[f"mu (T_A = {ta.value * 1e3:.1f} ms)"] = d.K
             redraw()
 
-    ta.observe(redraw, names="value")
+    for s in list(sliders.values()) + [ta]:
+        s.observe(redraw, names="value")
     button.on_click(run)
     redraw()
-    return w.VBox([w.HBox([ta, button]), status, log, out])
+    return w.VBox([w.HBox([w.VBox(list(sliders.values())[:4]), w.VBox(list(sliders.values())[4:] + [ta])]),
+                   button, status, log, out])
