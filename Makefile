@@ -18,7 +18,7 @@ lab: $(STAMP)
 
 ## test: the whole suite: pytest for the package and nbval for every notebook
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadfile --nbval-lax -p no:cacheprovider tests notebooks
+	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadgroup --nbval-lax -p no:cacheprovider tests notebooks
 
 report: $(STAMP)
 	$(PY) -m pendcon_course report --out report
