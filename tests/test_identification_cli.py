@@ -21,7 +21,10 @@ def test_diagnose_json_on_the_bundled_data():
     files = bundled_files()
     p = _run(*files, "--json")
     assert p.returncode == 0, p.stderr
-    obj = json.loads(p.stdout)           # exactly one JSON object: json.loads refuses trailing data
+    def no_nan(c):
+        raise AssertionError(f"not strict JSON: {c}")
+    # exactly one strict JSON object: json.loads refuses trailing data, parse_constant NaN/Infinity
+    obj = json.loads(p.stdout, parse_constant=no_nan)
     assert p.stdout.count("\n") == 1
     assert set(obj) == KEYS
     assert obj["cause"] == "resonance"
