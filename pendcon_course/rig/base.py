@@ -198,16 +198,56 @@ class Rig(abc.ABC):
             raise ValueError(f"u = {u:g} V outside +-{self.u_limit:g} V (refused)")
         return u
 
+    def _pass(self, seconds: float) -> None:
+        """Let ``seconds`` of rig time pass (real time on a device)."""
+        import time
+        time.sleep(seconds)
+
+    def settle(self, equilibrium: str = "down-down", timeout: float = 60.0, still: float = 0.2,
+               window: float = 0.1) -> Measurement:
+        """Wait until the pendulum rests (both encoders within one count for ``still`` [s]) within
+        ``window`` [rad] of ``equilibrium``; RigError after ``timeout`` [s] of rig time.
+
+        A simulated device is put at exact rest instead (SIM_PLACE): its recordings start from rest
+        as the model's simulations do, where a real pendulum stops anywhere in its stiction band.
+        """
+        from ..mechanics import EQUILIBRIA
+        if self.info().capabilities & 1 and hasattr(self, "place"):
+            self.place(equilibrium)
+            return self.read()
+        phi_e, delta_e = EQUILIBRIA[equilibrium]
+        res = self._res()
+        step = 0.01
+        m = self.read()
+        ref, quiet, waited = m, 0.0, 0.0
+        while waited <= timeout:
+            self._pass(step)
+            waited += step
+            m = self.read()
+            if abs(m.phi - ref.phi) <= 1.5 * res and abs(m.delta - ref.delta) <= 1.5 * res:
+                quiet += step
+            else:
+                ref, quiet = m, 0.0
+            if (quiet >= still and abs(m.phi - phi_e) <= window
+                    and abs(m.delta - delta_e) <= window):
+                return m
+        raise RigError(f"the pendulum is not at rest at {equilibrium} after {timeout:g} s "
+                       f"(phi = {m.phi:.3f} rad, delta = {m.delta:.3f} rad)")
+
     # ----- experiments -----
     def run(self, exp: Experiment, path=None, controller_name: str | None = None, callback=None,
-            description: str | None = None, strict: bool = False, executor=None) -> Recording:
+            description: str | None = None, strict: bool = False, executor=None,
+            settle: bool = True) -> Recording:
         """Run an experiment and record it to ``path`` (``None``: a new temporary folder).
 
+        ``settle``: first wait until the pendulum rests (experiments at down-down start from rest).
         ``callback(measurements)`` is called with each batch of new samples (live display); an
         exception in it stops the experiment safely (e-stop), marks the file and is re-raised.
         A device fault ends the experiment: the file is kept, marked incomplete; a
         :class:`RigWarning` says why (``strict=True`` raises :class:`RigFault` instead).
         """
+        if settle and exp.equilibrium == "down-down":
+            self.settle("down-down")          # experiments start from rest
         if path is None:
             path = os.path.join(tempfile.mkdtemp(prefix="pendcon-rig-"), f"{exp.csv_experiment}.csv")
         meta = exp.metadata()

@@ -55,6 +55,9 @@ class ReplayRig(Rig):
         return P.Info(P.PROTOCOL_VERSION, 0, 8192, 10.0, r.sample_time, r.sample_time, len(r),
                       "replay")
 
+    def settle(self, *a, **k):
+        return self.read()
+
     def _res(self) -> float:
         return 1.0      # replayed samples carry angles in rad, not counts
 

@@ -136,6 +136,9 @@ class SimulatedRig(Rig):
         for _ in range(int(round(seconds / dev.sample_time))):
             self._last = dev.tick(None)
 
+    def _pass(self, seconds: float) -> None:
+        self.wait(seconds)
+
     def place(self, equilibrium: str) -> None:
         """Put the simulated pendulum at rest at ``equilibrium`` (simulation only)."""
         self._contact()
