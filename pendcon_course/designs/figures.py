@@ -17,7 +17,7 @@ from .experiments import (BOUNDARY, SIGMA_W_GRID, linear_initial_response, sigma
 from .h2 import h2
 from .lq import lq
 from .pole_placement import pole_placement
-from .recordings import DATA_DIR
+from ..closed_loop_logs import DATA_DIR
 
 __all__ = ["load_recording", "fig_3_1", "fig_3_2", "fig_sigma_w"]
 

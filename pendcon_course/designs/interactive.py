@@ -32,6 +32,7 @@ except ImportError:  # pragma: no cover - without it the callback is just slower
     def threadpool_limits(*_a, **_k):
         return nullcontext()
 
+from ..agg_figure import agg_figure
 from ..actuator import chain_lti
 from ..mechanics import V_EPS
 from ..evaluation import (FALL_ANGLE, closed_loop_poles, evaluation_plants, loop_response,
@@ -138,14 +139,8 @@ class DesignExplorer:
         self.omega = np.unique(np.concatenate([np.logspace(-1, 4.5, 400),
                                                np.linspace(0.6 * w0, 1.5 * w0, 400)]))
         if fig is None:
-            # an Agg figure outside pyplot: works under any backend, is never auto-displayed twice,
-            # and supports the blitted redraw
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
-            fig = Figure(figsize=(10.5, 3.4), dpi=FIG_DPI)
-            FigureCanvasAgg(fig)
-            fig.subplots(1, 3)
-            fig.subplots_adjust(left=0.07, right=0.94, bottom=0.16, top=0.9, wspace=0.45)
+            fig = agg_figure((10.5, 3.4), FIG_DPI, 3, left=0.07, right=0.94, bottom=0.16, top=0.9,
+                             wspace=0.45)
         self.fig = fig
         self.ax_pz, self.ax_ny, self.ax_t = fig.axes[:3]
         self._setup_axes()

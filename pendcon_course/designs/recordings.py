@@ -20,12 +20,8 @@ Columns t, u, phi, delta, d; sampling 1 ms; runs stop when |phi - pi| > 1 rad (`
 """
 from __future__ import annotations
 
-import argparse
-import os
-
-import numpy as np
-
-from ..dataio import Record, save
+from ..closed_loop_logs import DATA_DIR, SAMPLE_TIME, compact, logs_main, write_logs
+from ..dataio import Record
 from ..refrig import ReferenceRig
 from .experiments import AGGRESSIVE, BOUNDARY
 from .h2 import h2
@@ -33,11 +29,6 @@ from .lq import lq
 from .pole_placement import pole_placement
 
 __all__ = ["RECORDINGS", "record", "generate", "DATA_DIR", "SAMPLE_TIME"]
-
-DATA_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                        "data")
-SAMPLE_TIME = 1e-3
-"""Sample time [s] of the logs."""
 
 RECORDINGS = {
     # name: (design factory, disturbance [V], t_final [s], seed)
@@ -63,35 +54,19 @@ def record(name: str) -> Record:
                                       "paper IdHFDyn, DEFAULT_DEVIATIONS, quantised encoders); NOT a "
                                       f"real rig. {design.name} ({settings}), d = {d} V from t = 0",
                           settings=settings, disturbance_v=float(d))
-    # keep the files small: u to 0.1 mV (far below the PWM's resolution). The rig's current column
-    # is left out: with the IdHFDyn modelled at the plant input, k_i u_eff carries the resonance the
-    # quantised measurements excite (tens of A at 2600 rad/s), which is not a physical motor current.
-    rec.columns["u"] = np.round(rec.columns["u"], 4)
-    rec.columns.pop("i", None)
-    return rec
+    return compact(rec)
 
 
 def generate(out_dir: str = DATA_DIR, names=None) -> list[str]:
     """Write ``closed_loop_<name>.csv`` for each recording into ``out_dir``; returns the paths."""
-    os.makedirs(out_dir, exist_ok=True)
-    paths = []
-    for name in names or RECORDINGS:
-        path = os.path.join(out_dir, f"closed_loop_{name}.csv")
-        save(path, record(name))
-        paths.append(path)
-    return paths
+    return write_logs(record, names or RECORDINGS, "closed_loop_{name}.csv", out_dir)
 
 
 def main(argv=None) -> int:
     """Command line: regenerate the closed-loop logs."""
-    ap = argparse.ArgumentParser(prog="python -m pendcon_course.designs.recordings",
-                                 description="Regenerate data/closed_loop_*.csv from the reference rig.")
-    ap.add_argument("--out", default=DATA_DIR, help="output folder (default: the bundled data/)")
-    ap.add_argument("names", nargs="*", help=f"recordings to make (default all: {', '.join(RECORDINGS)})")
-    args = ap.parse_args(argv)
-    for p in generate(args.out, args.names or None):
-        print(p)
-    return 0
+    return logs_main("python -m pendcon_course.designs.recordings",
+                     "Regenerate data/closed_loop_*.csv from the reference rig.", RECORDINGS, generate,
+                     argv)
 
 
 if __name__ == "__main__":

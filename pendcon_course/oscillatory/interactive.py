@@ -17,6 +17,7 @@ import io
 import numpy as np
 from scipy.linalg import expm
 
+from ..agg_figure import agg_figure
 from ..evaluation import closed_loop_matrix, closed_loop_poles
 from ..parameters import NOMINAL
 from .criteria import MODERATE_SHIFT, SMALL_DAMPING, mode_shape_ratio, pendulum_pole_shift, spring_mode
@@ -69,12 +70,8 @@ class NotchExplorer:
         self.values = dict(NOTCH_DEFAULTS)
         self._ref = gso_ti(hinf_bar().K, _OMEGA)
         if fig is None:
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
-            fig = Figure(figsize=(10.5, 3.3), dpi=FIG_DPI)
-            FigureCanvasAgg(fig)
-            fig.subplots(1, 3)
-            fig.subplots_adjust(left=0.07, right=0.97, bottom=0.17, top=0.88, wspace=0.35)
+            fig = agg_figure((10.5, 3.3), FIG_DPI, 3, left=0.07, right=0.97, bottom=0.17, top=0.88,
+                             wspace=0.35)
         self.fig = fig
         self.ax_f, self.ax_p, self.ax_t = fig.axes[:3]
         self._setup()

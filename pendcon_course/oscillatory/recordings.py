@@ -17,26 +17,18 @@ closed_loop_spring_hinf_notch.csv      hinf_notch (Fig. 5.3, stable)        20
 Columns t, u, phi, delta, d (d = 0: no injected disturbance); 1 ms sampling; the H2 run stops when
 |phi - pi| > 1 rad (``fell_at`` in the metadata). The spring deflection z is not a column: the rig
 has no sensor for it. The current column is left out for the reason given in
-:mod:`pendcon_course.designs.recordings` (the modelled IdHFDyn makes k_i u_eff ring at 2600 rad/s).
+:mod:`pendcon_course.closed_loop_logs` (the modelled IdHFDyn makes k_i u_eff ring at 2600 rad/s).
 """
 from __future__ import annotations
 
-import argparse
-import os
-
-import numpy as np
-
-from ..dataio import Record, save
-from ..designs.recordings import DATA_DIR
+from ..closed_loop_logs import DATA_DIR, SAMPLE_TIME, compact, logs_main, write_logs
+from ..dataio import Record
 from ..mechanics import equilibrium_state
 from ..parameters import NOMINAL
 from ..refrig import ReferenceRig
 from .designs import h2_bar, hinf_notch
 
 __all__ = ["RECORDINGS", "record", "generate", "SAMPLE_TIME", "DATA_DIR"]
-
-SAMPLE_TIME = 1e-3
-"""Sample time [s] of the logs."""
 
 RECORDINGS = {
     # name: (design factory, t_final [s], rig seed)
@@ -62,33 +54,19 @@ def record(name: str) -> Record:
                                       f"encoders); NOT a real rig. {design.name} designed on the bar; "
                                       f"spring released from z = z_max = {NOMINAL.z_max} m at t = 0",
                           settings=settings, z0=float(NOMINAL.z_max))
-    rec.columns["u"] = np.round(rec.columns["u"], 4)
-    rec.columns.pop("i", None)
-    return rec
+    return compact(rec)
 
 
 def generate(out_dir: str = DATA_DIR, names=None) -> list[str]:
     """Write ``closed_loop_spring_<name>.csv`` for each recording into ``out_dir``; returns the paths."""
-    os.makedirs(out_dir, exist_ok=True)
-    paths = []
-    for name in names or RECORDINGS:
-        path = os.path.join(out_dir, f"closed_loop_spring_{name}.csv")
-        save(path, record(name))
-        paths.append(path)
-    return paths
+    return write_logs(record, names or RECORDINGS, "closed_loop_spring_{name}.csv", out_dir)
 
 
 def main(argv=None) -> int:
     """Command line: regenerate the Sect. V closed-loop logs."""
-    ap = argparse.ArgumentParser(prog="python -m pendcon_course.oscillatory.recordings",
-                                 description="Regenerate data/closed_loop_spring_*.csv from the "
-                                             "reference rig with the spring.")
-    ap.add_argument("--out", default=DATA_DIR, help="output folder (default: the bundled data/)")
-    ap.add_argument("names", nargs="*", help=f"recordings to make (default all: {', '.join(RECORDINGS)})")
-    args = ap.parse_args(argv)
-    for p in generate(args.out, args.names or None):
-        print(p)
-    return 0
+    return logs_main("python -m pendcon_course.oscillatory.recordings",
+                     "Regenerate data/closed_loop_spring_*.csv from the reference rig with the spring.",
+                     RECORDINGS, generate, argv)
 
 
 if __name__ == "__main__":
