@@ -12,8 +12,8 @@ One iteration (Doyle 1985; Skogestad and Postlethwaite, 2nd ed., Sect. 8.12):
 4. **stop** when the peak of the mu bound improved by less than ``tol`` (relative) on the best so far,
    or after ``max_iter`` iterations; the best stable controller is kept.
 
-Finally the controller's order is reduced by balanced truncation (stable part; the unstable part is
-kept) to the smallest order whose closed loop is stable and whose mu curve stays within
+Finally the controller's order is reduced by balanced truncation (:mod:`.reduce`: stable part; the
+unstable part is kept) to the smallest order whose closed loop is stable and whose mu curve stays within
 ``reduce_tol`` times the peak of the full-order one at every frequency (each candidate re-checked).
 """
 from __future__ import annotations
@@ -28,6 +28,7 @@ from .dfit import fit_dscale, peak_weights
 from .hinf import HinfError, hinf_synthesis
 from .lft import FreqResp, check_plant, closed_loop_matrices, is_stable
 from .mu import check_blocks, mu_sweep
+from .reduce import BalancedTruncation
 
 __all__ = ["musyn", "default_omega", "scaled_plant"]
 
@@ -84,14 +85,24 @@ def _reduce(P, K, bl, omega, nmeas, ncon, mu_full, reduce_tol):
     """Smallest balanced truncation of K keeping the loop stable and the mu curve within
     reduce_tol * peak; the order is bisected (each candidate fully re-checked)."""
     n = K.nstates
-    nu = int(np.sum(np.linalg.eigvals(K.A).real >= 0)) if n else 0
     Kss = ct.ss(K.A, K.B, K.C, K.D)
+    try:
+        bt = BalancedTruncation(Kss)
+        nu = bt.n_unstable
+
+        def truncate(order):
+            return bt(order)
+    except (ValueError, np.linalg.LinAlgError):   # fall back to SLICOT's AB09 (one call per order)
+        nu = int(np.sum(np.linalg.eigvals(K.A).real >= 0)) if n else 0
+
+        def truncate(order):
+            return ct.balred(Kss, order, method="truncate")
     cache = {}
 
     def ok(order):
         if order not in cache:
             try:
-                Kr = ct.balred(Kss, order, method="truncate")
+                Kr = truncate(order)
             except Exception:  # noqa: BLE001 - this order is not reachable
                 cache[order] = None
                 return None
