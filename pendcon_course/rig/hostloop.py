@@ -26,12 +26,15 @@ __all__ = ["delay_margin", "LoopCheck", "HostLoopReport", "check_latency"]
 
 def delay_margin(K, plant: Plant | None = None, equilibrium: str = "up-up",
                  omega=None) -> tuple[float, list]:
-    """Delay margin [s] of the loop u = K y around ``plant`` (default nominal) and its crossovers.
+    """Delay margin [s] of the loop u = K y around ``plant`` and its crossovers.
+
+    ``plant`` defaults to the extended model (nominal plus the IdHFDyn of eq. (2.3)): the rig's
+    best model.
 
     Returns ``(dm, [(omega_c [rad/s], phase margin [rad]), ...])``; ``dm = inf`` without crossover.
     Raises ValueError when the closed loop is unstable without any delay.
     """
-    plant = plant or Plant.nominal()
+    plant = plant or Plant.extended()
     G = plant.linear(equilibrium, viscous=True)   # with viscous friction: hanging is stable
     K = ct.ss(K)
     if not K.isctime():
