@@ -185,3 +185,24 @@ def test_connect_errors():
         connect("/nonexistent/rec.csv").open()
     with pytest.raises(ValueError, match="unknown experiment"):
         Experiment("jump", 1.0)
+
+
+def test_simulated_rig_realtime_pacing_and_watchdog(tmp_path):
+    with connect("sim://?seed=4&realtime") as rig:
+        t0 = time.monotonic()
+        rec = rig.step(1.0, duration=0.3, path=tmp_path / "rt.csv")
+        assert rec.complete and time.monotonic() - t0 >= 0.29          # paced to the clock
+        rig.arm(watchdog=0.05)
+        rig.write(1.0)
+        time.sleep(0.2)                                                # the host falls silent
+        m = rig.read()
+        assert m.watchdog and m.u == 0.0 and not m.armed
+        rig.arm()
+        assert not rig.status().watchdog
+
+
+def test_fast_simulated_rig_is_fast(tmp_path):
+    with connect(seed=4) as rig:
+        t0 = time.monotonic()
+        rec = rig.step(1.0, duration=5.0, path=tmp_path / "f.csv")
+        assert rec.complete and time.monotonic() - t0 < 5.0 / 2          # faster than real time
