@@ -46,3 +46,13 @@ def test_delay_and_lag_alike_in_slow_data_are_both_named():
     ranked = {c["cause"]: c["parameters"] for c in d.candidates[:2]}
     assert set(ranked) == {"delay", "actuator_lag"}
     assert ranked["delay"]["tau"] == pytest.approx(0.006, rel=0.25)
+
+
+@pytest.mark.slow
+def test_friction_is_consistent_on_a_rig_without_deviations(tmp_path):
+    # the rig's small parameter deviations bias r_v upward (output error turns the unmodelled inertia
+    # mismatch into damping: +60-90 % in the draws above); without them both values come back
+    d = blind(tmp_path, Effect("friction", {"r_c": 0.02, "r_v": 0.004}), 3, deviations={})
+    assert d.cause == "friction"
+    assert d.parameters["r_c"] == pytest.approx(0.02, rel=0.05)
+    assert d.parameters["r_v"] == pytest.approx(0.004, rel=0.05)
