@@ -92,3 +92,20 @@ def test_full_block_and_nonsquare_structures():
     Pn = ct.ss(P.A, np.delete(P.B, 1, axis=1), P.C, np.delete(P.D, 1, axis=1))
     K2, info2 = musyn(Pn, 2, 2, [(2, 1), (2, 2)], b.OMEGA, max_iter=3)
     assert info2["stable"] and np.isfinite(info2["mu_peak"])
+
+
+def test_dscale_fit_recovers_a_minimum_phase_magnitude():
+    import control as ct
+    from pendcon_course.robust.dfit import fit_dscale
+    w = np.logspace(-2, 3, 80)
+    true = ct.tf([2.0, 2.0 * 0.5], [1.0, 20.0]) * ct.tf([1.0, 3.0], [1.0, 0.1])
+    d = np.abs(ct.frequency_response(true, w).complex.ravel())
+    dh, n, err, thetas = fit_dscale(w, d, max_order=3)
+    assert n == 2 and err < 1e-3
+    assert np.all(ct.poles(dh).real < 0) and np.all(ct.zeros(dh).real < 0)
+    np.testing.assert_allclose(np.abs(ct.frequency_response(dh, w).complex.ravel()), d, rtol=1e-2)
+    # a warm start from the previous fit reproduces it
+    dh2, n2, err2, _ = fit_dscale(w, d, max_order=3, warm=thetas)
+    assert n2 == n and err2 <= err + 1e-9
+    with pytest.raises(ValueError, match="positive finite"):
+        fit_dscale(w, -d)

@@ -40,12 +40,14 @@ def _jac(theta, lw, n, sw):
     return sw[:, None] * J
 
 
-def _fit_order(lw, ld, wt, n, wmin, wmax, prev=None):
+def _fit_order(lw, ld, wt, n, wmin, wmax, prev=None, warm=None):
     sw = np.sqrt(wt)
     best = None
     c0 = np.sum(wt * ld) / np.sum(wt)
     inits = []
-    if n == 0:
+    if warm is not None and len(warm) == 1 + 2 * n:
+        inits.append(np.asarray(warm, dtype=float))   # last D-K iteration's fit: usually enough
+    elif n == 0:
         inits.append(np.array([c0]))
     else:
         grid = np.linspace(np.log(wmin), np.log(wmax), n + 2)[1:-1]
@@ -69,12 +71,16 @@ def _fit_order(lw, ld, wt, n, wmin, wmax, prev=None):
 
 
 def fit_dscale(omega, d, weights=None, max_order: int = 4, tol: float = 0.01,
-               spread: float = 100.0):
+               spread: float = 100.0, warm=None):
     """Fit d(omega) > 0 (omega in rad/s) by a stable minimum-phase SISO d_hat(s).
+
+    ``warm``: the ``thetas`` of a previous call (e.g. the last D-K iteration), used as the starting
+    points of the same orders.
 
     Returns
     -------
-    (d_hat as control.StateSpace, order, weighted rms error of log|d_hat| - log d).
+    (d_hat as control.StateSpace, order, weighted rms error of log|d_hat| - log d, thetas), thetas
+    being the fitted parameters of every order (log c, log zeros, log poles).
     """
     omega, d = np.asarray(omega, dtype=float), np.asarray(d, dtype=float)
     if omega.shape != d.shape or omega.size < 2:
@@ -89,7 +95,8 @@ def fit_dscale(omega, d, weights=None, max_order: int = 4, tol: float = 0.01,
     lw, ld = np.log(omega), np.log(d)
     fits = []
     for n in range(max_order + 1):
-        fits.append(_fit_order(lw, ld, wt, n, omega[0], omega[-1], fits[-1][0] if fits else None))
+        fits.append(_fit_order(lw, ld, wt, n, omega[0], omega[-1], fits[-1][0] if fits else None,
+                               None if warm is None or n >= len(warm) else warm[n]))
     errs = np.array([f[1] for f in fits])
     n = int(np.nonzero(errs <= errs.min() + tol)[0][0])
     th = fits[n][0]
@@ -97,4 +104,4 @@ def fit_dscale(omega, d, weights=None, max_order: int = 4, tol: float = 0.01,
     num, den = np.array([c]), np.array([1.0])
     for zk, pk in zip(z, p):
         num, den = np.polymul(num, [1.0, zk]), np.polymul(den, [1.0, pk])
-    return ct.ss(ct.tf(num, den)), n, float(errs[n])
+    return ct.ss(ct.tf(num, den)), n, float(errs[n]), [f[0] for f in fits]

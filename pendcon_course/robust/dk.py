@@ -175,6 +175,7 @@ def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, t
     history = []
     best = None            # (mu_peak, K, sweep, iteration)
     dhats = []
+    thetas = [None] * (len(bl) - 1)    # last fits, warm starts for the next D step
     gamma_prev = None
     stop = f"max_iter = {max_iter} reached"
     with single_thread():
@@ -211,7 +212,8 @@ def musyn(P, nmeas: int, ncon: int, blocks, omega=None, *, max_iter: int = 10, t
             wts = peak_weights(sw.upper)
             dhats, orders = [], []
             for i in range(len(bl) - 1):
-                dh, n, _ = fit_dscale(omega, sw.d[:, i], wts, max_order=max_order)
+                dh, n, _, thetas[i] = fit_dscale(omega, sw.d[:, i], wts, max_order=max_order,
+                                                 warm=thetas[i])
                 dhats.append(dh)
                 orders.append(n)
             rec["d_orders"] = orders
