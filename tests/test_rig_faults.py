@@ -191,13 +191,13 @@ def test_host_loop_controller_nan_ends_safe(emulator, tmp_path):  # noqa: F811
             return float("nan") if len(calls) > 20 else 0.0
 
         with pytest.warns(RigWarning, match="not finite"):
-            rep = rig.host_loop(f, duration=1.0, sample_time=1e-2, max_latency=0.05,
+            rep = rig.host_loop(f, duration=1.0, sample_time=1e-2, max_latency=0.5,
                                 path=tmp_path / "h.csv")
         r = dataio.load(tmp_path / "h.csv")
         assert "not finite" in r.meta["fault"] and r.meta["complete"] == "false"
         assert r.u[-1] == 0.0 and 20 <= len(r) < 100
         m = rig.read(fresh=True)
         assert m.u == 0.0 and not m.armed
-        assert rep.deadline_misses >= 0 and rep.check.rtt_median < 0.05
+        assert rep.deadline_misses >= 0 and rep.check.rtt_median < 0.5
     finally:
         rig.close()

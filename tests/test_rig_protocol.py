@@ -143,7 +143,7 @@ def test_cli_emulator_serves_and_stops_when_asked(tmp_path):
     port = _free_port()
     proc = _start_cli(port)
     try:
-        with connect(f"socket://127.0.0.1:{port}") as rig:
+        with connect(f"socket://127.0.0.1:{port}", timeout=10.0) as rig:
             rec = rig.step(1.0, duration=0.2, path=tmp_path / "s.csv")
             assert rec.complete and len(rec.record) == 200
             rig.shutdown_emulator()

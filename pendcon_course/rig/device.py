@@ -29,8 +29,9 @@ from .experiment import DiscreteController, Experiment, disturbance, waveform
 
 __all__ = ["Device", "SimulatedPendulum", "DeviceError", "DEFAULT_WATCHDOG", "DEFAULT_ANGLE_LIMIT"]
 
-DEFAULT_WATCHDOG = 0.05
-"""[s] host silence after which the device zeroes its output (five 10 ms heartbeat periods)."""
+DEFAULT_WATCHDOG = 0.1
+"""[s] host silence after which the device zeroes its output (ten 10 ms heartbeat periods: a Python
+host on a loaded machine misses a few; ARM can set it as low as three sample periods)."""
 DEFAULT_ANGLE_LIMIT = 1.0
 """[rad] largest |phi - phi_eq| and |delta - delta_eq| while armed."""
 _SEGMENT = 2000

@@ -333,6 +333,8 @@ def serve(port: int, realtime: bool = False, seed: int | None = None) -> None:
     emu = None
     try:
         emu = Emulator(port, realtime=realtime, seed=seed)
+        emu.warm_up()                     # before saying so: a client may connect at once
+        emu._warm = True
         print(f"rig-emulator: listening on {emu.url} ({'real time' if realtime else 'fast'}, "
               f"seed {emu.seed}); Ctrl-C to stop", flush=True)
         emu.serve_forever()

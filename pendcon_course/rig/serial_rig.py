@@ -25,7 +25,7 @@ from .hostloop import HostLoopReport, check_latency
 __all__ = ["SerialRig", "HEARTBEAT"]
 
 HEARTBEAT = 0.01
-"""[s] period of the host's heartbeat (the default watchdog is five of them)."""
+"""[s] period of the host's heartbeat (the default watchdog is ten of them)."""
 _RESEND_CHUNK = 100
 
 
