@@ -16,6 +16,7 @@ this same chain, so an extension switched on here is switched on everywhere.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import control as ct
@@ -23,7 +24,7 @@ import numpy as np
 
 from .parameters import NOMINAL, PlantParameters
 
-__all__ = ["Resonance", "Actuator", "chain_lti", "resonance_tf", "allpass_tf", "PAPER_RESONANCE",
+__all__ = ["Resonance", "Actuator", "chain_lti", "chain_matrices", "resonance_tf", "allpass_tf", "PAPER_RESONANCE",
            "series_plant"]
 
 
@@ -91,11 +92,10 @@ def allpass_tf(T_A: float) -> ct.TransferFunction:
     return ct.tf([-T_A, 1.0], [T_A, 1.0])
 
 
-def chain_lti(a: Actuator, pade_order: int = 6) -> ct.StateSpace:
-    """The linear part of the chain after the limit: input ``u`` [V] -> output ``u_eff`` [V].
-
-    The torque is k * u_eff [N m]. A delay is replaced by its Pade approximant of ``pade_order``.
-    """
+@functools.lru_cache(maxsize=512)
+def chain_matrices(a: Actuator, pade_order: int = 6) -> tuple:
+    """(A, B, C, D) of :func:`chain_lti` as read-only arrays, cached per actuator (the simulator sets
+    up many runs of the same chain: building the StateSpace costs milliseconds, the lookup nothing)."""
     sys = ct.tf([a.gain], [1.0])
     if a.T_pwm > 0:
         sys = sys * ct.tf([1.0], [a.T_pwm, 1.0])
@@ -109,7 +109,20 @@ def chain_lti(a: Actuator, pade_order: int = 6) -> ct.StateSpace:
     if a.resonance is not None:
         sys = sys * resonance_tf(a.resonance)
     out = ct.ss(sys)
-    return ct.ss(out.A, out.B, out.C, out.D, inputs=["u"], outputs=["u_eff"], name="actuator")
+    mats = tuple(np.array(M, dtype=float) for M in (out.A, out.B, out.C, out.D))
+    for M in mats:
+        M.setflags(write=False)
+    return mats
+
+
+def chain_lti(a: Actuator, pade_order: int = 6) -> ct.StateSpace:
+    """The linear part of the chain after the limit: input ``u`` [V] -> output ``u_eff`` [V].
+
+    The torque is k * u_eff [N m]. A delay is replaced by its Pade approximant of ``pade_order``.
+    """
+    A, B, C, D = chain_matrices(a, pade_order)
+    return ct.ss(A.copy(), B.copy(), C.copy(), D.copy(), inputs=["u"], outputs=["u_eff"],
+                 name="actuator")
 
 
 def series_plant(g: ct.StateSpace, a: Actuator, pade_order: int = 6) -> ct.StateSpace:

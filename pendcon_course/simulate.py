@@ -26,7 +26,7 @@ import control as ct
 import numpy as np
 
 from . import _kernel
-from .actuator import chain_lti
+from .actuator import chain_matrices
 from .mechanics import EQUILIBRIA, V_EPS, equilibrium_state, n_dof
 from .plant import Plant
 
@@ -110,8 +110,8 @@ def _check_controller(K) -> ct.StateSpace:
 
 def _spectral_radius(plant: Plant, K, equilibrium: str) -> float:
     """Largest |eigenvalue| of the loop's linear part (chain, controller, linearised closed loop)."""
-    chain = chain_lti(plant.actuator.with_(delay=0.0))
-    rho = [np.max(np.abs(np.linalg.eigvals(chain.A))) if chain.nstates else 0.0]
+    Aa = chain_matrices(plant.actuator.with_(delay=0.0))[0]
+    rho = [np.max(np.abs(np.linalg.eigvals(Aa))) if Aa.size else 0.0]
     # friction's regularised Coulomb term: r_c / V_EPS over the smallest inertia
     p = plant.params
     rho.append(max(p.r_phi_c, p.r_psi_c) / V_EPS / min(p.J2, p.J1(plant.config)) if plant.friction
@@ -170,12 +170,12 @@ class Simulator:
             phi_e, delta_e = EQUILIBRIA[equilibrium]
             y0 = (delta_e, phi_e)
         self.y0 = np.asarray(y0, dtype=float)
-        chain = chain_lti(plant.actuator.with_(delay=0.0))
-        self.Aa = np.ascontiguousarray(chain.A, dtype=float).reshape(chain.nstates, chain.nstates)
-        self.Ba = np.ascontiguousarray(chain.B, dtype=float).reshape(-1)
-        self.Ca = np.ascontiguousarray(chain.C, dtype=float).reshape(-1)
-        self.Da = float(np.asarray(chain.D).ravel()[0])
-        self.na = chain.nstates
+        Aa, Ba, Ca, Da = chain_matrices(plant.actuator.with_(delay=0.0))
+        self.na = Aa.shape[0]
+        self.Aa = np.ascontiguousarray(Aa).reshape(self.na, self.na)
+        self.Ba = np.ascontiguousarray(Ba).reshape(-1)
+        self.Ca = np.ascontiguousarray(Ca).reshape(-1)
+        self.Da = float(Da.ravel()[0])
         K = self.K
         if K is None:
             self.mode, nk = _kernel.MODE_OPEN, 0
