@@ -47,6 +47,7 @@ def test_damaged_stream_loses_no_sample(proxy, emulator, action, tmp_path):  # n
         rec = rig.step(1.0, duration=0.6, path=tmp_path / "s.csv")
         assert proxy.applied[action] == 6
         _assert_all_samples(rec, 600)
+        assert rig.read(fresh=True).u == 0.0 and not rig.status().armed    # safe after the end
         if action in ("corrupt", "drop_bytes", "truncate", "dup_bytes"):
             assert rig.reader.crc_errors + rig.reader.skipped_bytes > 0
     finally:

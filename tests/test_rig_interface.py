@@ -73,6 +73,14 @@ def test_sine_at_2470(rig, tmp_path):
     assert abs(np.max(r.u) - 1.0) < 1e-3
 
 
+def test_chirp(rig, tmp_path):
+    rec = rig.chirp(2.0, 200.0, 2000.0, duration=0.05, sample_time=1e-4, path=tmp_path / "c.csv")
+    r = rec.record
+    assert rec.complete and len(r) == 500 and r.meta["w0"] == "200.0" and r.meta["w1"] == "2000.0"
+    e = Experiment("chirp", 0.05, 1e-4, amplitude=2.0, w0=200.0, w1=2000.0)
+    np.testing.assert_allclose(r.u, [waveform(e, k) for k in range(500)], atol=1e-6)  # float32 u
+
+
 def test_closed_loop_at_up_up_with_disturbance(rig, tmp_path):
     rec = rig.closed_loop(stabilising_controller(), duration=2.0, name="pp", disturbance=1.0,
                           d_start=0.5, path=tmp_path / "cl.csv")

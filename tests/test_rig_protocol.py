@@ -167,6 +167,15 @@ def test_cli_emulator_stops_on_ctrl_c():
             proc.wait(5)
 
 
+def test_realtime_emulator_paces_experiments(tmp_path):
+    from pendcon_course.rig import connect
+    from pendcon_course.rig.emulator import Emulator
+    with Emulator(0, realtime=True, seed=1) as emu, connect(emu.url, timeout=5.0) as rig:
+        t0 = time.monotonic()
+        rec = rig.step(1.0, duration=0.3, path=tmp_path / "rt.csv")
+        assert rec.complete and len(rec.record) == 300 and time.monotonic() - t0 >= 0.29
+
+
 def test_emulator_listens_on_loopback_only():
     from pendcon_course.rig.emulator import Emulator
     emu = Emulator(0)
