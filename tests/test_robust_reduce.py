@@ -13,7 +13,10 @@ def _resp(G):
 
 
 def test_stable_system_matches_python_control():
-    G = ct.rss(9, 1, 2, strictly_proper=False)
+    rng = np.random.default_rng(7)
+    Q, _ = np.linalg.qr(rng.normal(size=(9, 9)))
+    A = Q @ np.diag(-np.logspace(-1, 2, 9)) @ Q.T          # well-separated stable poles
+    G = ct.ss(A, rng.normal(size=(9, 2)), rng.normal(size=(1, 9)), rng.normal(size=(1, 2)))
     bt = BalancedTruncation(G)
     np.testing.assert_allclose(bt.hsv[:5], ct.hsvd(G)[:5], rtol=1e-8)
     for r in (2, 5, 9):
