@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .actuator import PAPER_RESONANCE, Resonance
+from .actuator import PAPER_RESONANCE
 from .dataio import Record
+from .extension import EXTENSION_CAUSES, with_extension
 from .parameters import NOMINAL, PlantParameters
 from .plant import Plant
 from .simulate import Simulator
@@ -34,7 +35,7 @@ __all__ = ["Effect", "ReferenceRig", "CAUSES", "EFFECT_RANGES", "draw_effect", "
            "SECTION_II_PLAN", "section_ii_experiments",
            "PAPER_EFFECT"]
 
-CAUSES = ("none", "resonance", "delay", "actuator_lag", "gain", "friction")
+CAUSES = EXTENSION_CAUSES
 
 EFFECT_RANGES = {
     "resonance": {"omega": (1500.0, 4000.0), "damping": (0.02, 0.1), "k": (30.0, 300.0)},
@@ -64,18 +65,7 @@ class Effect:
 
     def apply(self, plant: Plant) -> Plant:
         """The plant with this effect built in."""
-        p = self.parameters
-        if self.cause == "resonance":
-            return plant.with_(resonance=Resonance(p["omega"], p["damping"], p["k"]))
-        if self.cause == "delay":
-            return plant.with_(delay=p["tau"])
-        if self.cause == "actuator_lag":
-            return plant.with_(lag=p["T"])
-        if self.cause == "gain":
-            return plant.with_(gain=p["factor"])
-        if self.cause == "friction":
-            return plant.with_(params=plant.params.with_(r_phi_c=p["r_c"], r_phi_v=p["r_v"]))
-        return plant
+        return with_extension(plant, self.cause, self.parameters)
 
 
 PAPER_EFFECT = Effect("resonance", {"omega": PAPER_RESONANCE.omega, "damping": PAPER_RESONANCE.damping,
@@ -97,8 +87,10 @@ def draw_effect(cause: str, rng: np.random.Generator, p: PlantParameters = NOMIN
 
 
 DEFAULT_DEVIATIONS = {"m2": 1.01, "l2": 0.995, "J1S": 1.02, "r_psi_c": 1.10, "r_psi_v": 0.9}
-"""Multiplicative deviations of the true rig from the nominal parameters (small, below what the
-course's experiments can resolve, as a real rig's would be). ``data/README.md`` lists them."""
+"""Multiplicative deviations of the true rig from the nominal parameters (1-10 %, as a real rig's would
+be). They are not invisible: on the long step they leave about 1.5 encoder counts RMS of misfit
+against 0.4 counts of noise, which the diagnosis must not mistake for an effect when it has the whole
+Sect. II data set. ``data/README.md`` lists them."""
 
 
 class ReferenceRig:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..actuator import Resonance
+from ..extension import with_extension
 from ..plant import Plant
 from .comparison import measured, simulate_record
 
@@ -63,17 +63,7 @@ class Candidate:
 
     def apply(self, plant: Plant, p: dict) -> Plant:
         """The plant with this extension, parameters ``p`` (CONTRACT names, SI)."""
-        if self.cause == "resonance":
-            return plant.with_(resonance=Resonance(p["omega"], p["damping"], p["k"]))
-        if self.cause == "delay":
-            return plant.with_(delay=p["tau"])
-        if self.cause == "actuator_lag":
-            return plant.with_(lag=p["T"])
-        if self.cause == "gain":
-            return plant.with_(gain=p["factor"])
-        if self.cause == "friction":
-            return plant.with_(params=plant.params.with_(r_phi_c=p["r_c"], r_phi_v=p["r_v"]))
-        raise ValueError(f"unknown cause {self.cause!r}")
+        return with_extension(plant, self.cause, p)
 
 
 CANDIDATES = (
