@@ -13,8 +13,9 @@ $(STAMP): environment.txt pyproject.toml
 	touch $(STAMP)
 
 ## lab: open the course in JupyterLab (notebooks/)
+# (as root, e.g. in a container, Jupyter needs --allow-root)
 lab: $(STAMP)
-	$(VENV)/bin/jupyter lab notebooks/
+	$(VENV)/bin/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
 
 ## test: the whole suite: pytest for the package and nbval for every notebook
 test: $(STAMP)
