@@ -325,8 +325,16 @@ class SerialRig(Rig):
         self._on_sample = on_sample
         next_k, n = 0, exp.n_samples
         gap_since, resend_rounds, host_stop = None, 0, None
+        deadline = time.monotonic() + 3.0 * exp.duration + 10.0     # a device that never ends
         try:
             while True:
+                if time.monotonic() > deadline:
+                    try:
+                        self._send(P.ESTOP)
+                    except RigError:
+                        pass
+                    return next_k, (f"the experiment did not end within {3 * exp.duration + 10:.0f} s "
+                                    f"(device sent no EXP_END); e-stop sent")
                 with self._cv:
                     self._cv.wait(0.02)
                     batch = []
