@@ -24,7 +24,7 @@ N_PRM = 15
 MODE_OPEN, MODE_CONT, MODE_DISC = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mech_deriv(x, tau, prm, spring, fric, out):
     """Mechanics: writes dx/dt of (phi, phid, psi, psid[, z, zd]) into out[0:nm]."""
     phi, phid, psi, psid = x[0], x[1], x[2], x[3]
@@ -65,14 +65,14 @@ def mech_deriv(x, tau, prm, spring, fric, out):
         out[5] = (f_z + prm[P_M0L0] * np.cos(phi) * phidd) / prm[P_M0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _quant(v, res):
     if res > 0.0:
         return res * np.floor(v / res + 0.5)
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _noise_at(t, noise, noise_dt):
     """The jitter held over the sample that contains t (zeros without noise)."""
     if noise.shape[0] == 0:
@@ -83,13 +83,13 @@ def _noise_at(t, noise, noise_dt):
     return noise[j, 0], noise[j, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _measure(X, qres, n0, n1, y0):
     """What the encoders give the controller: (delta, phi) plus held jitter, quantised, minus y0."""
     return _quant(X[2] - X[0] + n0, qres) - y0[0], _quant(X[0] + n1, qres) - y0[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lookup(arr, dt, t):
     """Zero-order hold lookup of a sampled signal; before t = 0 the signal is 0, after its end it holds."""
     if t < -1e-12:
