@@ -29,7 +29,6 @@ import warnings
 from dataclasses import dataclass, field
 
 from .. import dataio
-from ..dataio import DataError
 from . import protocol as P
 from .device import DEFAULT_ANGLE_LIMIT, DEFAULT_WATCHDOG
 from .experiment import Experiment, discretise
@@ -114,11 +113,6 @@ class Recording:
 def measurement_from_sample(s: P.Sample, res: float, age: float) -> Measurement:
     return Measurement(s.t, s.phi * res, s.delta * res, s.i, s.u, s.d, age, s.k, s.flags,
                        P.FAULTS.get(s.fault, f"fault {s.fault}"))
-
-
-def default_path(experiment: str) -> str:
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S-%f")
-    return os.path.join("recordings", f"{experiment}_{stamp}.csv")
 
 
 class Rig(abc.ABC):

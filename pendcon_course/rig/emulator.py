@@ -237,7 +237,6 @@ class Emulator:
             end = dev.pop_end()
             if end is not None:
                 emit(P.EXP_END, end.n_samples.to_bytes(4, "little") + bytes([end.reason, end.fault]))
-                # keep the fault text available for the host: FAULT frames were sent above
 
         alive = True
         try:
@@ -311,7 +310,6 @@ class Emulator:
 
 def _closed(spec: dict, dev: Device) -> Experiment:
     from .experiment import DiscreteController
-    import numpy as np
     if dev.controller is None:
         raise DeviceError(8, "START refused: closed loop without a loaded controller")
     c = dev.controller
