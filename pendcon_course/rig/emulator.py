@@ -28,6 +28,7 @@ __all__ = ["serve", "Emulator", "LOOPBACK"]
 LOOPBACK = "127.0.0.1"
 _OUT_LIMIT = 1 << 18       # [bytes] queued output beyond which stream frames wait (fast) / drop
 _FAST_BATCH = 50           # samples per pass between socket polls in fast mode
+_DEDUP_WINDOW = 10.0       # [s] a command equal to one answered this recently is a resend
 
 
 class Emulator:
@@ -134,7 +135,8 @@ class Emulator:
         reader = P.FrameReader()
         out = bytearray()
         seq = [0]
-        replies = {}          # seq -> reply frame type/payload (a resent command is not re-run)
+        replies = {}          # seq -> (reply type, body, (type, payload), time): not re-run when resent
+        current = [None]
         st = self.stats = {"crc_errors": 0, "frames_in": 0, "duplicates": 0, "dropped_out": 0,
                            "overruns": 0}
         t0 = time.monotonic()
@@ -153,7 +155,7 @@ class Emulator:
             else:
                 typ, body = P.NAK, (cmd_seq.to_bytes(2, "little") + bytes([err.code])
                                     + str(err).encode()[:400])
-            replies[cmd_seq] = (typ, body)
+            replies[cmd_seq] = (typ, body, current[0], time.monotonic())
             if len(replies) > 256:
                 replies.pop(next(iter(replies)))
             emit(typ, body)
@@ -171,10 +173,12 @@ class Emulator:
             if f.type == P.PING:
                 emit(P.PONG, f.payload[:8].ljust(8, b"\0") + dev.tick_count.to_bytes(4, "little"))
                 return True
-            if f.seq in replies:                       # a command sent again: answer, don't re-run
-                st["duplicates"] += 1
-                emit(*replies[f.seq])
+            seen = replies.get(f.seq)
+            if seen is not None and seen[2] == (f.type, f.payload) and now - seen[3] < _DEDUP_WINDOW:
+                st["duplicates"] += 1                  # a command sent again: answer, don't re-run
+                emit(seen[0], seen[1])
                 return True
+            current[0] = (f.type, f.payload)
             try:
                 if f.type == P.ARM:
                     dev.arm(now, *P.unpack_arm(f.payload))

@@ -53,6 +53,7 @@ class SerialRig(Rig):
         self._cv = threading.Condition(self._lock)
         self._seq = 0
         self._replies = {}
+        self._pending = set()
         self._samples = {}
         self._end = None
         self._pong = {}
@@ -115,13 +116,15 @@ class SerialRig(Rig):
             pass
         self.port = None
 
-    def _send(self, msg_type, payload=b"", seq=None) -> int:
+    def _send(self, msg_type, payload=b"", seq=None, track=False) -> int:
         with self._lock:
             if self._error is not None:
                 raise RigError(f"{self.url}: {self._error}")
             if seq is None:
                 self._seq = (self._seq + 1) & 0xFFFF
                 seq = self._seq
+            if track:
+                self._pending.add(seq)      # only answers to commands waited for are kept
             frame = P.encode(msg_type, seq, payload)
             try:
                 self.port.write(frame)
@@ -188,7 +191,8 @@ class SerialRig(Rig):
                     self._replies[("info",)] = (P.INFO, f.payload)
                 elif len(f.payload) >= 2:
                     seq = f.payload[0] | (f.payload[1] << 8)
-                    self._replies[seq] = (f.type, f.payload[2:])
+                    if seq in self._pending:
+                        self._replies[seq] = (f.type, f.payload[2:])
                 self._cv.notify_all()
             elif f.type == P.EXP_END and len(f.payload) == 6:
                 n = int.from_bytes(f.payload[:4], "little")
@@ -206,8 +210,16 @@ class SerialRig(Rig):
         """Send, wait for the ACK (returns its payload) or NAK (raises RigError); resend on
         silence with the same sequence number."""
         timeout = self.timeout if timeout is None else timeout
-        seq = self._send(msg_type, payload)
+        seq = self._send(msg_type, payload, track=True)
         key = ("info",) if msg_type == P.HELLO else seq
+        try:
+            return self._await(msg_type, payload, seq, key, timeout)
+        finally:
+            with self._lock:
+                self._pending.discard(seq)
+                self._replies.pop(key, None)
+
+    def _await(self, msg_type, payload, seq, key, timeout) -> bytes:
         for attempt in range(self.retries + 1):
             deadline = time.monotonic() + timeout / (self.retries + 1)
             with self._cv:
