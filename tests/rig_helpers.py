@@ -4,7 +4,6 @@ import signal
 import threading
 
 import control as ct
-import numpy as np
 import pytest
 
 from pendcon_course.rig import connect

@@ -2,7 +2,6 @@
 emulator over a real loopback socket (TCLab style)."""
 import math
 import time
-import warnings
 
 import numpy as np
 import pytest

@@ -113,3 +113,14 @@ class HostLoopReport:
         ks, refs = np.asarray(ks), np.asarray(refs)
         ok = refs >= 0
         return (ks[ok] - refs[ok]) * sample_time
+
+    def finish(self, rec, ks, refs, sample_time, misses: int) -> "HostLoopReport":
+        """Fill in what the run measured (delays from the applied commands, misses, the recording)."""
+        d = self.delays(ks, refs, sample_time)
+        self.n_samples = rec.n_samples
+        if d.size:
+            self.delay_median, self.delay_p99 = float(np.median(d)), float(np.percentile(d, 99))
+            self.delay_max = float(d.max())
+        self.deadline_misses = misses
+        self.recording = rec
+        return self

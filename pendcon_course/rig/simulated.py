@@ -249,14 +249,7 @@ class SimulatedRig(Rig):
             return end.n_samples, fault
 
         rec = self.run(exp, path, controller_name=name or "host_loop", executor=execute, **kw)
-        d = HostLoopReport.delays(ks, refs, sample_time)
-        report.n_samples = rec.n_samples
-        if d.size:
-            report.delay_median, report.delay_p99 = float(np.median(d)), float(np.percentile(d, 99))
-            report.delay_max = float(d.max())
-        report.deadline_misses = misses[0]
-        report.recording = rec
-        return report
+        return report.finish(rec, ks, refs, sample_time, misses[0])
 
 
 def _host_controller(controller, sample_time, equilibrium, max_latency):

@@ -174,7 +174,7 @@ def _hinf_synthesis(P, nmeas, ncon, suboptimal, gtol, gamma_max, gamma_init, ver
     tb = _balance(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
     check_assumptions(ct.ss(A * tb[None, :] / tb[:, None], np.vstack([B1.T, B2.T]).T / tb[:, None],
                             np.vstack([C1, C2]) * tb[None, :], P.D), nmeas, ncon)
-    n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
+    nw, nz = B1.shape[1], C1.shape[0]
     # --- scaling: controls and measurements normalised, states balanced -------------------------
     su = 1.0 / np.maximum(np.linalg.norm(D12, axis=0), 1e-300)          # u = diag(su) u'
     sy = 1.0 / np.maximum(np.linalg.norm(D21, axis=1), 1e-300)          # y' = diag(sy) y
