@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import G, NOMINAL, PlantParameters
+from .parameters import NOMINAL, PlantParameters
 
 __all__ = ["CONFIGURATIONS", "V_EPS", "n_dof", "state_names", "mass_matrix", "coriolis", "gravity",
            "friction", "rhs", "energy", "equilibrium_state", "EQUILIBRIA"]
@@ -148,6 +148,3 @@ def equilibrium_state(name: str, config: str = "double") -> np.ndarray:
     x[0], x[2] = phi, phi + delta
     return x
 
-
-# keep G importable from here for notebooks that show the equations
-G = G

@@ -60,22 +60,18 @@ def plant_json(p=NOMINAL) -> dict:
     """The CONTRACT's ``plant.json`` (linearised mechanics alone at up-up, three configurations)."""
     res, source = identified_resonance()
     return {
-        "parameters": {k: v for k, v in p.as_dict().items()} | {"k": p.k},
+        "parameters": p.as_dict() | {"k": p.k},
         "encoder_resolution": p.encoder_resolution,
         "pwm_time_constant": p.T_pwm,
         "u_max": p.u_max,
         "extension": {"omega": res.omega, "damping": res.damping, "k": res.k, "source": source},
-        "up_up": _ss_json(up_up(p, "double"), [f"{s}" for s in _dev(state_names("double"))]),
-        "up_up_bar": _ss_json(up_up(p, "bar"), _dev(state_names("bar"))),
-        "up_up_spring": _ss_json(up_up(p, "spring"), _dev(state_names("spring"))),
+        "up_up": _ss_json(up_up(p, "double"), state_names("double")),
+        "up_up_bar": _ss_json(up_up(p, "bar"), state_names("bar")),
+        "up_up_spring": _ss_json(up_up(p, "spring"), state_names("spring")),
         "conventions": {"input": "u [V], torque k*u about D1 (k = c_a k_i)",
                         "outputs": ["delta [rad]", "phi - pi [rad]"],
                         "states": "deviations from up-up (phi = pi, delta = 0); z [m], z_dot [m/s]"},
     }
-
-
-def _dev(names):
-    return list(names)
 
 
 def controller_json(K, settings: dict) -> dict:
