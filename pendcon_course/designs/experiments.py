@@ -108,7 +108,10 @@ def stability_boundary(t_final: float = 8.0) -> dict:
     lin = linear_initial_response(K, plants["extended"])
     late = np.abs(res.u_sat[res.t > 1.0])
     return {"K": K, "pole": complex(p[i]), "nonlinear": res, "linear": lin,
-            "summary": {**run_summary(res), "fraction_at_limit": float(np.mean(late >= 0.999 * NOMINAL.u_max))}}
+            "summary": {**run_summary(res),
+                        # None when the run ended (fell) before 1 s: no late samples to count
+                        "fraction_at_limit": (float(np.mean(late >= 0.999 * NOMINAL.u_max)) if late.size
+                                              else None)}}
 
 
 def disturbance_runs(t_final: float = 8.0) -> dict:
