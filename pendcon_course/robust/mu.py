@@ -113,8 +113,22 @@ def _rho(M, Delta):
     return float(np.abs(ev[k])), ev[k]
 
 
+def _rescale_blocks(x, x_sizes, y, y_sizes):
+    """x cut into blocks of ``x_sizes``, each scaled to the norm of the matching block of y (cut by
+    ``y_sizes``); a zero block of x stays zero. The alignment step of the power iteration, used in
+    both directions (rows to columns and back)."""
+    out = np.empty(x.shape[0], dtype=complex)
+    r = c = 0
+    for nx, ny in zip(x_sizes, y_sizes):
+        nxi, nyi = np.linalg.norm(x[r:r + nx]), np.linalg.norm(y[c:c + ny])
+        out[r:r + nx] = x[r:r + nx] * (nyi / nxi if nxi > 0 else 0.0)
+        r += nx
+        c += ny
+    return out
+
+
 def _power(M, bl, b, iters=200, tol=1e-10):
-    nz, nw = M.shape
+    nw = M.shape[1]
     w = np.ones(nw, dtype=complex)
     beta_old = 0.0
     a = M @ b
@@ -124,24 +138,13 @@ def _power(M, bl, b, iters=200, tol=1e-10):
         if na == 0:
             break
         a /= na
-        z = np.empty(nz, dtype=complex)
-        r = c = 0
-        for ni, no in bl:
-            nai, nwi = np.linalg.norm(a[r:r + ni]), np.linalg.norm(w[c:c + no])
-            z[r:r + ni] = a[r:r + ni] * (nwi / nai if nai > 0 else 0.0)
-            r += ni
-            c += no
+        z = _rescale_blocks(a, [ni for ni, _ in bl], w, [no for _, no in bl])
         w = M.conj().T @ z
         nw_ = np.linalg.norm(w)
         if nw_ == 0:
             break
         w /= nw_
-        r = c = 0
-        for ni, no in bl:
-            nai, nwi = np.linalg.norm(a[r:r + ni]), np.linalg.norm(w[c:c + no])
-            b[c:c + no] = w[c:c + no] * (nai / nwi if nwi > 0 else 0.0)
-            r += ni
-            c += no
+        b = _rescale_blocks(w, [no for _, no in bl], a, [ni for ni, _ in bl])
         nb = np.linalg.norm(b)
         if nb == 0:
             break
