@@ -208,16 +208,44 @@ class Simulator:
         self.rng = np.random.default_rng(seed)
         self.abort_angle = 0.0 if abort_angle is None else float(abort_angle)
         self.n = 0                       # samples run so far
-        self.u_all = np.zeros(0)         # open-loop input per sample
-        self.d_all = np.zeros(0)         # disturbance per sample
-        self.noise_all = np.zeros((0, 2))
-        self.hist = np.zeros(0)          # saturated input per step
+        # input, disturbance and jitter per sample, saturated input per step: buffers grown by
+        # doubling (the rig advances one sample at a time; appending would copy them every sample)
+        self._cap = 0
+        self._u, self._d = np.zeros(0), np.zeros(0)
+        self._noise, self._hist = np.zeros((0, 2)), np.zeros(0)
         self.aborted = False
 
     @property
     def t(self) -> float:
         """Current time [s]."""
         return self.n * self.ts
+
+    @property
+    def u_all(self) -> np.ndarray:
+        """Open-loop input per sample so far [V] (read-only view)."""
+        return self._u[:self.n]
+
+    def _reserve(self, n_samples: int) -> None:
+        need = self.n + n_samples
+        if need <= self._cap:
+            return
+        cap = max(need, 2 * self._cap, 64)
+        sps = self.steps_per_sample
+        u, d, noise, hist = np.zeros(cap), np.zeros(cap), np.zeros((cap, 2)), np.zeros(cap * sps)
+        u[:self.n], d[:self.n], noise[:self.n] = self._u[:self.n], self._d[:self.n], self._noise[:self.n]
+        hist[:self.n * sps] = self._hist[:self.n * sps]
+        self._u, self._d, self._noise, self._hist, self._cap = u, d, noise, hist, cap
+
+    def preload(self, u_past) -> None:
+        """Start from a past: ``u_past`` [V] becomes the input history of a fresh simulator (one value
+        per sample, the last one just before now), so an input delay sees it; the clock moves on by
+        ``len(u_past)`` samples. Used by the rig's device when it restarts its simulation."""
+        if self.n:
+            raise ValueError("preload needs a fresh simulator (no samples run yet)")
+        u_past = np.asarray(u_past, dtype=float).ravel()
+        self._reserve(u_past.size)
+        self._u[:u_past.size] = u_past
+        self.n = u_past.size
 
     def run(self, n_samples: int, u=None, d=0.0) -> SimResult:
         """Advance ``n_samples`` samples and return their log (one row per sample, before it).
@@ -236,23 +264,22 @@ class Simulator:
         d = np.broadcast_to(np.asarray(d, dtype=float), (n_samples,))
         if not (np.all(np.isfinite(u)) and np.all(np.isfinite(d))):
             raise ValueError("u and d must be finite numbers (NaN or inf found)")
-        self.u_all = np.concatenate([self.u_all, u])
-        self.d_all = np.concatenate([self.d_all, d])
-        noise = (self.rng.normal(0.0, self.noise_std, (n_samples, 2)) if self.noise_std > 0
-                 else np.zeros((n_samples, 2)))
-        self.noise_all = np.concatenate([self.noise_all, noise])
+        self._reserve(n_samples)
+        k0, k1 = self.n, self.n + n_samples
+        self._u[k0:k1], self._d[k0:k1] = u, d
+        if self.noise_std > 0:
+            self._noise[k0:k1] = self.rng.normal(0.0, self.noise_std, (n_samples, 2))
         n_steps = n_samples * self.steps_per_sample
-        self.hist = np.concatenate([self.hist, np.zeros(n_steps)])
         log_t = np.zeros(n_samples)
         log_x = np.zeros((n_samples, self.nm))
         log_sig = np.zeros((n_samples, 5))
-        hist_pos = self.n * self.steps_per_sample
-        noise_arr = self.noise_all if self.noise_std > 0 else np.zeros((0, 2))
+        hist_pos = k0 * self.steps_per_sample
+        noise_arr = self._noise[:k1] if self.noise_std > 0 else np.zeros((0, 2))
         rows, _, aborted = _kernel.run(
             self.X, self.t, n_steps, self.h, self.steps_per_sample, self.nm, self.nk, self.na,
             self.prm, self.plant.config == "spring", self.plant.friction, self.mode, self.Ak, self.Bk,
-            self.Ck, self.Dk, self.k_every, self.y0, self.Aa, self.Ba, self.Ca, self.Da, self.u_all,
-            self.ts, self.d_all, self.ts, self.u_max, float(self.plant.actuator.delay), self.hist,
+            self.Ck, self.Dk, self.k_every, self.y0, self.Aa, self.Ba, self.Ca, self.Da, self._u[:k1],
+            self.ts, self._d[:k1], self.ts, self.u_max, float(self.plant.actuator.delay), self._hist,
             hist_pos, self.mode == _kernel.MODE_CONT, self.qres, noise_arr, self.ts,
             self.abort_angle, log_t, log_x, log_sig)
         self.n += rows if aborted else n_samples

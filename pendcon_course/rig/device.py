@@ -78,11 +78,7 @@ class SimulatedPendulum:
                 tail = np.full(m, old.u_all[-1] if old.u_all.size else 0.0)
                 if old.ts == ts and old.u_all.size >= m:
                     tail = old.u_all[-m:].copy()
-                s = self.sim
-                s.u_all, s.d_all = tail, np.zeros(m)
-                s.noise_all = np.zeros((m, 2))
-                s.hist = np.zeros(m * s.steps_per_sample)
-                s.n = m
+                self.sim.preload(tail)
 
     def set_sample_time(self, ts: float) -> None:
         if ts != self.ts:
