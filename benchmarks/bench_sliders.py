@@ -34,7 +34,8 @@ from pendcon_course.designs.interactive import DesignExplorer  # noqa: E402
 LIMIT_MS = 150.0
 CASES = [("pole_placement", "lam", np.linspace(0.3, 1.2, 15)),
          ("lq", "r", np.logspace(-5, 0, 15)),
-         ("h2", "sigma_w", np.logspace(-10, -4, 15))]
+         ("h2", "sigma_w", np.logspace(-10, -4, 15)),
+         ("lq", "motor", ["strong", "course"] * 8)]     # notebook 04's motor switch
 
 
 def bench(kind, key, values, mode):
@@ -44,7 +45,7 @@ def bench(kind, key, values, mode):
     wall, cpu = [], []
     for v in values:
         t0, c0 = time.perf_counter(), time.process_time()
-        ex.update(**{key: float(v)})
+        ex.update(**{key: v if isinstance(v, str) else float(v)})
         if mode == "canvas":
             ex.redraw()
         elif mode == "full":

@@ -61,3 +61,26 @@ def test_widget_sliders_drive_the_callback():
 def test_unknown_kind_is_refused():
     with pytest.raises(ValueError, match="kind"):
         DesignExplorer("pid")
+
+
+def test_motor_switch_keeps_the_linear_loop_and_changes_the_6V_run():
+    ex = DesignExplorer("lq")
+    course = ex.update()
+    assert course.startswith("STABLE") and "survives" in course
+    poles = np.sort_complex(ex.last["poles_ext"])
+    strong = ex.update(motor="strong")
+    assert strong.startswith("STABLE") and "FALLS" in strong and "strong motor" in strong
+    np.testing.assert_allclose(np.sort_complex(ex.last["poles_ext"]), poles, rtol=1e-6, atol=1e-6)
+    assert ex.update(motor="course").startswith("STABLE") and "survives" in ex.status
+
+
+def test_motor_toggle_drives_the_callback_and_a_bad_motor_is_a_message():
+    pytest.importorskip("ipywidgets")
+    box = DesignExplorer("h2").widget(output_figure=False)
+    box.motor.value = "strong"
+    assert "strong motor" in box.status.value and "survives" in box.status.value
+    ex = DesignExplorer("lq")
+    text = ex.update(motor="huge")
+    assert text.startswith("DESIGN FAILED") and "motor" in text
+    with pytest.raises(ValueError, match="motor"):
+        DesignExplorer("lq", motor="huge")

@@ -56,8 +56,8 @@ def test_h2_is_the_best_of_the_three(runs):
     assert h["settling_time"] < q["settling_time"]
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced on the calibrated plant: every stable LQ "
-                   "(its gains are at least as stiff as lambda = 1) survives the 6 V disturbance; "
-                   "see data/CLOSED_LOOP.md")
+@pytest.mark.xfail(strict=True, reason="not on the course motor (6 V = 0.30 N m against gravity "
+                   "0.96 N m): the stable LQ survives; it falls on the strong-motor variant, where Fig. 3.1 "
+                   "is lost (tests/test_designs_motor_strength.py, docs/designs.md)")
 def test_paper_lq_falls_under_the_6V_disturbance(runs):
     assert runs["lq"]["summary"]["survives"] is False

@@ -19,7 +19,7 @@ from .lq import lq
 from .pole_placement import pole_placement
 from ..closed_loop_logs import DATA_DIR
 
-__all__ = ["load_recording", "fig_3_1", "fig_3_2", "fig_sigma_w"]
+__all__ = ["load_recording", "fig_3_1", "fig_3_2", "fig_3_2_motors", "fig_sigma_w"]
 
 
 def load_recording(name: str, data_dir: str = DATA_DIR):
@@ -100,6 +100,34 @@ def fig_3_2(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80, t_
     ax[1].set_ylabel("u (commanded, incl. d) [V]")
     ax[1].set_ylim(-25, 25)
     ax[1].set_xlabel("t [s]")
+    if path:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def fig_3_2_motors(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80, runs=None):
+    """Fig. 3.2 on the course motor (left) and the strong-motor variant (right), the same designs in
+    torque terms (:mod:`pendcon_course.designs.motor_strength`); on the right also the reference rig's
+    strong-motor logs. ``runs``: {motor: motor_runs(...)} if already computed."""
+    from .motor_strength import MOTORS, motor_runs
+    runs = runs or {m: motor_runs(p) for m, p in MOTORS.items()}
+    fig, ax = _new(1, 2, (10.0, 3.6))
+    styles = {"pole_placement": "--", "lq": ":", "h2": "-"}
+    for a, (motor, params) in zip(ax, MOTORS.items()):
+        for name, run in runs[motor].items():
+            res = run["result"]
+            end = f" (falls at {res.t[-1]:.2f} s)" if res.aborted else ""
+            a.plot(res.t, res.phi - np.pi, styles[name], color="C1", lw=0.9, label=f"{name} 2: simulation{end}")
+            rec = load_recording(f"strong_motor_{name}", data_dir) if motor == "strong" else None
+            if rec is not None:
+                a.plot(rec.t, rec.phi - np.pi, styles[name], color="C0", lw=0.9, label=f"{name} 1: rig log")
+        a.set_ylim(-1.05, 1.05)
+        a.set_xlim(0, 8)
+        a.set_xlabel("t [s]")
+        a.set_title(f"{motor} motor: c_a = {params.c_a:g} N m/A, 6 V = {params.k * params.d_step:.2f} N m",
+                    fontsize=9)
+        a.legend(fontsize=7, loc="lower right")
+    ax[0].set_ylabel("phi - pi [rad]")
     if path:
         fig.savefig(path, dpi=dpi)
     return fig

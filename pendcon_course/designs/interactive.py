@@ -4,7 +4,11 @@
 the closed-loop pole map on the plant with the IdHFDyn (and the nominal one), the Nyquist curve of
 L_i = -K G with the circle of radius 1 around -1 (paper Sect. III), and the response to the 6 V input
 disturbance on the nonlinear plant with the IdHFDyn and the voltage limit. A status line says, in
-words, whether the design is stable. Any failure (a refused setting, a Riccati equation without a
+words, whether the design is stable. A ``motor`` switch (``"course"`` or ``"strong"``, see
+:mod:`pendcon_course.designs.motor_strength`) puts the same design, in torque terms, on the
+strong-motor variant: the slider values stay those of the course motor (r is converted with
+:func:`~pendcon_course.designs.motor_strength.torque_equivalent_r`), so the poles and the Nyquist curve
+do not move and only the 6 V run changes. Any failure (a refused setting, a Riccati equation without a
 solution, a simulation error) becomes a message in the status line and in the figure, never a
 traceback, and the explorer keeps working for the next slider value.
 
@@ -40,6 +44,7 @@ from ..evaluation import (FALL_ANGLE, closed_loop_poles, evaluation_plants, loop
 from ..simulate import _spectral_radius, simulate
 from .h2 import H2_DEFAULTS, h2
 from .lq import LQ_DEFAULTS, lq
+from .motor_strength import MOTORS, torque_equivalent_r
 from .pole_placement import pole_placement
 
 __all__ = ["DesignExplorer", "KINDS", "PREVIEW_T_FINAL", "preview_response", "SLIDERS"]
@@ -124,15 +129,15 @@ class DesignExplorer:
     True
     """
 
-    def __init__(self, kind: str = "pole_placement", fig=None, t_final: float = PREVIEW_T_FINAL):
+    def __init__(self, kind: str = "pole_placement", fig=None, t_final: float = PREVIEW_T_FINAL,
+                 motor: str = "course"):
         if kind not in KINDS:
             raise ValueError(f"unknown design kind {kind!r}: use one of {', '.join(KINDS)}")
         self.kind = kind
         self.design_fn, defaults = KINDS[kind]
         self.values = dict(defaults)
         self.t_final = float(t_final)
-        plants = evaluation_plants()
-        self.plant, self.nominal = plants["extended"], plants["nominal"]
+        self.set_motor(motor)
         # log grid plus a dense band around the IdHFDyn resonance (its loop has a sharp peak there)
         res = self.plant.actuator.resonance
         w0 = res.omega if res is not None else 2600.0
@@ -146,6 +151,21 @@ class DesignExplorer:
         self._setup_axes()
         self.status = ""
         self.last = None
+
+    def set_motor(self, motor: str) -> None:
+        """Switch to the ``"course"`` motor or the ``"strong"``-motor variant (same designs in torque terms)."""
+        if motor not in MOTORS:
+            raise ValueError(f"unknown motor {motor!r}: use one of {', '.join(MOTORS)}")
+        self.motor, self.params = motor, MOTORS[motor]
+        plants = evaluation_plants(params=self.params)
+        self.plant, self.nominal = plants["extended"], plants["nominal"]
+
+    def _design_args(self, vals: dict) -> dict:
+        """The design function's arguments for slider values given in course-motor terms."""
+        args = dict(vals, params=self.params)
+        if "r" in args:
+            args["r"] = torque_equivalent_r(args["r"], self.params)
+        return args
 
     # ----- drawing -----
     def _setup_axes(self):
@@ -210,7 +230,7 @@ class DesignExplorer:
         """Design and evaluate for ``values`` (merged into the current ones); raises on failure."""
         vals = {**self.values, **values}
         with threadpool_limits(1):
-            design = self.design_fn(**vals)
+            design = self.design_fn(**self._design_args(vals))
             K = design.K
             pe = closed_loop_poles(K, self.plant)
             pn = closed_loop_poles(K, self.nominal)
@@ -237,11 +257,15 @@ class DesignExplorer:
             ts = settling_time(run.t, err)
             dist_txt = (f"6 V disturbance: survives, peak |phi - pi| = {np.max(np.abs(err)):.3f} rad, "
                         + (f"settles in {ts:.2f} s" if ts is not None else "not settled in the run"))
-        return f"{head}; nominal model: {nom}; Nyquist distance to -1: {dist:.2f}; {dist_txt}"
+        motor = "" if self.motor == "course" else f" (strong motor, c_a = {self.params.c_a:g} N m/A)"
+        return f"{head}; nominal model: {nom}; Nyquist distance to -1: {dist:.2f}; {dist_txt}{motor}"
 
     def update(self, **values) -> str:
-        """The slider callback: redesign, redraw (artists only) and return the status line."""
+        """The slider callback: redesign, redraw (artists only) and return the status line.
+        ``motor="course"|"strong"`` among the values switches the motor first."""
         try:
+            if "motor" in values:
+                self.set_motor(values.pop("motor"))
             r = self.compute(**values)
         except Exception as exc:  # noqa: BLE001 - a student's setting must never raise in the widget
             text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -266,7 +290,8 @@ class DesignExplorer:
         self.l_u.set_data(run.t, run.u)
         self.status = self.verdict(r)
         ok = self.status.startswith("STABLE") and not run.aborted
-        self.t_title.set_text("6 V disturbance, IdHFDyn: " + ("survives" if not run.aborted else "FALLS"))
+        where = "IdHFDyn" if self.motor == "course" else "IdHFDyn, strong motor"
+        self.t_title.set_text(f"6 V disturbance, {where}: " + ("survives" if not run.aborted else "FALLS"))
         self.t_title.set_color("C2" if ok else "C3")
         return self.status
 
@@ -317,12 +342,14 @@ class DesignExplorer:
                 s = w.FloatLogSlider(value=value, base=10, min=lo, max=hi, step=step, description=desc,
                                      continuous_update=False, readout_format=".2e")
             sliders[name] = s
+        motor = w.ToggleButtons(options=list(MOTORS), value=self.motor, description="motor",
+                                tooltips=[f"c_a = {p.c_a:g} N m/A" for p in MOTORS.values()])
         status = w.HTML()
         out = w.Output()
 
         def redraw(change=None):
             vals = {k: s.value for k, s in sliders.items()}
-            text = self.update(**vals)
+            text = self.update(motor=motor.value, **vals)
             if not output_figure:
                 self.redraw()
             color = "green" if text.startswith("STABLE") else "crimson"
@@ -333,9 +360,9 @@ class DesignExplorer:
                     out.clear_output(wait=True)
                     display(Image(data=png, format="png"))
 
-        for s in sliders.values():
+        for s in (*sliders.values(), motor):
             s.observe(redraw, names="value")
         redraw()
-        box = w.VBox([w.HBox(list(sliders.values())), status, out])
-        box.sliders, box.status, box.redraw = sliders, status, redraw
+        box = w.VBox([w.HBox(list(sliders.values())), motor, status, out])
+        box.sliders, box.motor, box.status, box.redraw = sliders, motor, status, redraw
         return box

@@ -14,7 +14,14 @@ closed_loop_pole_placement_aggressive.csv  pole placement lambda = 1, gamma = 0.
 closed_loop_pole_placement_boundary.csv  pole placement lambda = 0.7, gamma = 0.05    0
 closed_loop_lq.csv                       LQ at its defaults                           6
 closed_loop_h2.csv                       H2 at its defaults                           6
+closed_loop_strong_motor_lq.csv          LQ, torque-equivalent defaults, STRONG_MOTOR 6
+closed_loop_strong_motor_h2.csv          H2, torque-equivalent defaults, STRONG_MOTOR 6
 =======================================  ==========================================  ========
+
+The two ``strong_motor`` logs come from a reference rig built on the strong-motor variant
+(:data:`pendcon_course.parameters.STRONG_MOTOR`, c_a = 0.35 N m/A instead of 0.10) and show the paper's
+"LQ falls, H2 survives" (:mod:`pendcon_course.designs.motor_strength`); simulate them with that
+variant, not with the nominal model.
 
 Columns t, u, phi, delta, d; sampling 1 ms; runs stop when |phi - pi| > 1 rad (``fell_at`` in the metadata).
 """
@@ -22,8 +29,10 @@ from __future__ import annotations
 
 from ..closed_loop_logs import DATA_DIR, SAMPLE_TIME, compact, logs_main, write_logs
 from ..dataio import Record
+from ..parameters import NOMINAL, STRONG_MOTOR
 from ..refrig import ReferenceRig
 from .experiments import AGGRESSIVE, BOUNDARY
+from .motor_strength import motor_designs
 from .h2 import h2
 from .lq import lq
 from .pole_placement import pole_placement
@@ -31,28 +40,33 @@ from .pole_placement import pole_placement
 __all__ = ["RECORDINGS", "record", "generate", "DATA_DIR", "SAMPLE_TIME"]
 
 RECORDINGS = {
-    # name: (design factory, disturbance [V], t_final [s], seed)
-    "pole_placement": (lambda: pole_placement(0.5, 0.05), 6.0, 8.0, 31),
-    "pole_placement_aggressive": (lambda: pole_placement(**AGGRESSIVE), 0.0, 8.0, 32),
-    "pole_placement_boundary": (lambda: pole_placement(**BOUNDARY), 0.0, 8.0, 33),
-    "lq": (lambda: lq(), 6.0, 8.0, 34),
-    "h2": (lambda: h2(), 6.0, 8.0, 35),
+    # name: (design factory, disturbance [V], t_final [s], seed, rig parameters)
+    "pole_placement": (lambda: pole_placement(0.5, 0.05), 6.0, 8.0, 31, NOMINAL),
+    "pole_placement_aggressive": (lambda: pole_placement(**AGGRESSIVE), 0.0, 8.0, 32, NOMINAL),
+    "pole_placement_boundary": (lambda: pole_placement(**BOUNDARY), 0.0, 8.0, 33, NOMINAL),
+    "lq": (lambda: lq(), 6.0, 8.0, 34, NOMINAL),
+    "h2": (lambda: h2(), 6.0, 8.0, 35, NOMINAL),
+    "strong_motor_lq": (lambda: motor_designs(STRONG_MOTOR)["lq"], 6.0, 8.0, 36, STRONG_MOTOR),
+    "strong_motor_h2": (lambda: motor_designs(STRONG_MOTOR)["h2"], 6.0, 8.0, 37, STRONG_MOTOR),
 }
-"""The Sect. III runs: controller name -> (design factory, d [V], t_final [s], rig seed)."""
+"""The Sect. III runs: controller name -> (design factory, d [V], t_final [s], rig seed, the rig's
+nominal parameters before its DEFAULT_DEVIATIONS)."""
 
 
 def record(name: str) -> Record:
     """Run one of :data:`RECORDINGS` on the reference rig and return its record (not saved)."""
     if name not in RECORDINGS:
         raise ValueError(f"unknown recording {name!r}: use one of {', '.join(RECORDINGS)}")
-    factory, d, t_final, seed = RECORDINGS[name]
+    factory, d, t_final, seed, params = RECORDINGS[name]
     design = factory()
-    rig = ReferenceRig(seed=seed)
+    rig = ReferenceRig(seed=seed, params=params)
     settings = ", ".join(f"{k}={v}" for k, v in design.settings.items())
+    motor = "" if params is NOMINAL else (f"; STRONG-MOTOR VARIANT c_a = {params.c_a} N m/A "
+                                          f"(k = {params.k:g} N m/V), not the course's nominal motor")
     rec = rig.closed_loop(design.K, name, t_final=t_final, sample_time=SAMPLE_TIME, disturbance=d,
                           description=f"synthesized by pendcon_course.refrig.ReferenceRig (seed {seed}, "
                                       "paper IdHFDyn, DEFAULT_DEVIATIONS, quantised encoders); NOT a "
-                                      f"real rig. {design.name} ({settings}), d = {d} V from t = 0",
+                                      f"real rig. {design.name} ({settings}), d = {d} V from t = 0{motor}",
                           settings=settings, disturbance_v=float(d))
     return compact(rec)
 

@@ -1,0 +1,97 @@
+"""Fig. 3.2's "LQ falls, H2 survives" on the strong-motor variant, and why the course motor keeps Fig. 3.1.
+
+Independent checks: torque-equivalent designs must give identical closed-loop poles (the scaling
+argument r ~ k^2, checked by eigenvalues, not assumed); the outcomes are nonlinear runs, checked also on
+the reference rig's logs (its own deviations and encoder noise) and without the 1 rad abort (a fall
+that is real, not an artefact of the threshold).
+"""
+import numpy as np
+import pytest
+
+from pendcon_course.designs import motor_strength as ms
+from pendcon_course.designs.experiments import BOUNDARY
+from pendcon_course.designs.figures import load_recording
+from pendcon_course.evaluation import closed_loop_poles, disturbance_response, evaluation_plants
+from pendcon_course.parameters import NOMINAL, STRONG_MOTOR
+from pendcon_course.simulate import simulate
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {m: ms.motor_runs(p) for m, p in ms.MOTORS.items()}
+
+
+def test_variant_differs_from_nominal_in_the_motor_only():
+    a, b = NOMINAL.as_dict(), STRONG_MOTOR.as_dict()
+    assert {k for k in a if a[k] != b[k]} == {"c_a"}
+    assert STRONG_MOTOR.k * NOMINAL.d_step > STRONG_MOTOR.a1 > NOMINAL.k * NOMINAL.d_step
+
+
+@pytest.mark.parametrize("name", ["pole_placement", "lq", "h2"])
+def test_torque_equivalent_designs_have_identical_linear_loops(name):
+    nominal, strong = ms.motor_designs(NOMINAL)[name], ms.motor_designs(STRONG_MOTOR)[name]
+    for plant in ("nominal", "extended"):
+        p1 = np.sort_complex(closed_loop_poles(nominal.K, evaluation_plants(params=NOMINAL)[plant]))
+        p2 = np.sort_complex(closed_loop_poles(strong.K, evaluation_plants(params=STRONG_MOTOR)[plant]))
+        np.testing.assert_allclose(p2, p1, rtol=1e-6, atol=1e-6)
+    # the gains in V/rad scale with 1/k
+    assert np.asarray(strong.K.D) == pytest.approx(np.asarray(nominal.K.D) * NOMINAL.k / STRONG_MOTOR.k,
+                                                   rel=1e-6, abs=1e-9)
+
+
+def test_course_motor_pole_placement_falls_lq_and_h2_survive(runs):
+    r = runs["course"]
+    assert r["pole_placement"]["summary"]["survives"] is False
+    assert r["lq"]["summary"]["survives"] and r["h2"]["summary"]["survives"]
+    assert r["lq"]["summary"]["peak_phi"] > 1.2 * r["h2"]["summary"]["peak_phi"]
+
+
+def test_strong_motor_lq_stabilizes_but_falls_under_6V_and_h2_rejects_it_slowly(runs):
+    r = runs["strong"]
+    assert all(r[n]["stable_extended"] for n in r)                   # LQ stabilizes (linear, IdHFDyn)
+    assert r["pole_placement"]["summary"]["survives"] is False
+    assert r["lq"]["summary"]["survives"] is False                     # the paper's sentence
+    h2 = r["h2"]["summary"]
+    assert h2["survives"] and h2["settling_time"] is not None
+    assert h2["settling_time"] > runs["course"]["h2"]["summary"]["settling_time"]   # "rather long time"
+
+
+def test_strong_motor_lq_keeps_the_pendulum_up_without_disturbance():
+    from pendcon_course.designs.experiments import tilted_run
+    lq = ms.motor_designs(STRONG_MOTOR)["lq"]
+    res = tilted_run(lq.K, evaluation_plants(params=STRONG_MOTOR)["extended"], t_final=5.0)
+    assert not res.aborted and np.max(np.abs(res.phi[-1000:] - np.pi)) < 0.05
+
+
+def test_strong_motor_lq_fall_is_real_not_the_abort_threshold():
+    lq = ms.motor_designs(STRONG_MOTOR)["lq"]
+    res = simulate(evaluation_plants(params=STRONG_MOTOR)["extended"], controller=lq.K, t_final=3.0,
+                   disturbance=6.0, equilibrium="up-up")
+    assert np.max(np.abs(res.phi - np.pi)) > np.pi                      # it goes over, no return
+
+
+@pytest.mark.parametrize("r", [1e-2, 1e-1])
+@pytest.mark.parametrize("q_e", [0.2, 1.0])
+def test_strong_motor_outcome_holds_for_other_large_r(r, q_e):
+    runs = ms.motor_runs(STRONG_MOTOR, r=r, q_e=q_e, t_final=6.0)
+    assert runs["lq"]["stable_extended"] and runs["lq"]["summary"]["survives"] is False
+    assert runs["h2"]["summary"]["survives"]
+
+
+def test_fig_3_1_exists_on_the_course_motor_and_not_on_the_strong_one():
+    course = ms.fig_3_1_scan(NOMINAL, lambdas=(0.6, 0.7, 0.8), gammas=(0.05,))
+    assert ms.fig_3_1_possible(course)
+    assert any(r["lambda"] == BOUNDARY["lam"] and r["survives"] for r in course)
+    strong = ms.fig_3_1_scan(STRONG_MOTOR)
+    assert len(strong) >= 20                                            # many unstable settings tried
+    assert not ms.fig_3_1_possible(strong)
+    assert all(r["fell_at"] is not None for r in strong if r["max_real_pole"] > 1.0)
+
+
+def test_reference_rig_logs_show_the_same_outcome():
+    lq, h2 = load_recording("strong_motor_lq"), load_recording("strong_motor_h2")
+    assert "STRONG-MOTOR VARIANT" in lq.meta["description"]
+    assert "fell_at" in lq.meta and "fell_at" not in h2.meta
+    sim = disturbance_response(ms.motor_designs(STRONG_MOTOR)["lq"].K,
+                               evaluation_plants(params=STRONG_MOTOR)["extended"], t_final=8.0)
+    assert float(lq.meta["fell_at"]) == pytest.approx(sim.t[-1], abs=0.1)
