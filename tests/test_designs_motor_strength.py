@@ -95,3 +95,12 @@ def test_reference_rig_logs_show_the_same_outcome():
     sim = disturbance_response(ms.motor_designs(STRONG_MOTOR)["lq"].K,
                                evaluation_plants(params=STRONG_MOTOR)["extended"], t_final=8.0)
     assert float(lq.meta["fell_at"]) == pytest.approx(sim.t[-1], abs=0.1)
+
+
+def test_simulation_agrees_with_the_strong_motor_h2_log():
+    rec = load_recording("strong_motor_h2")
+    sim = disturbance_response(ms.motor_designs(STRONG_MOTOR)["h2"].K,
+                               evaluation_plants(params=STRONG_MOTOR)["extended"], t_final=rec.t[-1] + 1e-3)
+    n = min(len(rec), sim.t.size)
+    assert np.sqrt(np.mean((rec.phi[:n] - sim.phi[:n]) ** 2)) < 0.03     # rig deviations + encoder noise
+    assert np.max(np.abs(rec.phi - np.pi)) == pytest.approx(np.max(np.abs(sim.phi - np.pi)), rel=0.1)
