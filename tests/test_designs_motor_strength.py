@@ -104,3 +104,17 @@ def test_simulation_agrees_with_the_strong_motor_h2_log():
     n = min(len(rec), sim.t.size)
     assert np.sqrt(np.mean((rec.phi[:n] - sim.phi[:n]) ** 2)) < 0.03     # rig deviations + encoder noise
     assert np.max(np.abs(rec.phi - np.pi)) == pytest.approx(np.max(np.abs(sim.phi - np.pi)), rel=0.1)
+
+
+def test_how_fig_3_1_is_lost_on_the_strong_motor():
+    """The observation docs/designs.md reports: lambda = 0.7, gamma = 0.05 from a 0.01 rad tilt."""
+    from pendcon_course.designs.experiments import tilted_run
+    from pendcon_course.designs.pole_placement import pole_placement
+    tilt = {}
+    for name, p in ms.MOTORS.items():
+        res = tilted_run(pole_placement(0.7, 0.05, params=p).K, evaluation_plants(params=p)["extended"],
+                         t_final=3.0, sample_time=5e-5)
+        early = res.t <= 0.25
+        tilt[name] = (float(np.max(np.abs(res.phi[early] - np.pi))), res.aborted)
+    assert tilt["course"][0] < 0.05 and not tilt["course"][1]
+    assert tilt["strong"][0] > 0.4 and tilt["strong"][1]

@@ -18,9 +18,11 @@ fact, poles, margins, Nyquist curve, is identical):
 * strong motor: pole placement falls, the LQ (stable, also with the IdHFDyn) falls, the H2 survives and
   settles late, as the paper says; but no pole-placement setting on the grid of :func:`fig_3_1_scan`
   is linearly unstable with the IdHFDyn and stays up with u at its limits: every one falls within about
-  a second. A linearly unstable resonance mode is only survivable when the slow swing of the pendulum
-  holds u at a limit often enough to let it die away; with a strong motor the slow swing asks for few
-  volts and the resonance takes over.
+  a second. What the runs show (lambda = 0.7, gamma = 0.05, from a 0.01 rad tilt): on the course
+  motor the resonance mode comes in bursts and dies away while the slow swing holds u at a limit,
+  |phi - pi| stays below 0.04 rad in the first 0.25 s and below 0.18 rad after; on the strong motor
+  the pendulum is tilted by 0.54 rad after 0.25 s and falls with u pinned at a limit. (An observation
+  of the model, not a proven mechanism.)
 
 So with 6 V and a +-10 V limit both fixed by the paper, "LQ falls" wants a strong motor and Fig. 3.1 a
 weak one; the course keeps the weak one (Fig. 3.1 is one of the paper's listed highlights) and shows the
