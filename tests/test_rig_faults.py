@@ -144,6 +144,38 @@ def test_host_silence_mid_run_keeps_the_recording(proxy, tmp_path):
         rig.close()
 
 
+@pytest.mark.parametrize("threshold", [0.3, 1.0])
+def test_silent_device_mid_run_is_declared_lost_after_the_threshold(proxy, emulator, tmp_path,  # noqa: F811
+                                                                   threshold):
+    """The host's own watchdog: no frame from the device for ``silence`` s (default 1 s) ends the run
+    with an e-stop; the samples received so far are on disk in a valid file marked incomplete."""
+    rig = _rig(proxy, silence=threshold)
+    got, muted = [], {}
+
+    def mute():
+        muted["t"] = time.monotonic()
+        proxy.mute_device = True
+
+    threading.Timer(0.2, mute).start()
+    try:
+        with pytest.warns(RigWarning, match="device silent"):
+            rec = rig.run(Experiment("step", 30.0, 1e-3, amplitude=1.0), tmp_path / "s.csv",
+                          callback=got.extend)
+        waited = time.monotonic() - muted["t"]
+        assert threshold - 0.05 <= waited < threshold + 1.0              # declared lost on time
+        r = dataio.load(tmp_path / "s.csv")
+        assert not rec.complete and "device silent" in r.meta["fault"]
+        assert len(r) == len(got) > 10
+        np.testing.assert_array_equal(r.u, [g.u for g in got])
+        deadline = time.monotonic() + 3                                  # the e-stop reached it
+        while emulator.device.last_u != 0.0 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert emulator.device.last_u == 0.0
+    finally:
+        proxy.mute_device = False
+        rig.close()
+
+
 def test_disconnect_mid_run_leaves_a_valid_file(proxy, emulator, tmp_path):  # noqa: F811
     rig = _rig(proxy)
     got = []

@@ -5,7 +5,8 @@ Put it between a host and the emulator (or a firmware's TCP bridge) and ask for 
 (one payload/CRC bit flipped: the CRC fails), ``drop_bytes`` (three bytes cut out of the frame),
 ``duplicate`` (the frame sent twice), ``dup_bytes`` (its first bytes sent twice), ``truncate`` (only its
 first half sent), ``drop`` (the whole frame lost); plus ``latency`` [s] on every frame, ``silence``
-(the host's frames are swallowed: the device's watchdog must trip) and :meth:`FaultProxy.disconnect`.
+(the host's frames are swallowed: the device's watchdog must trip), ``mute_device`` (the device's
+frames are swallowed: the host must declare the device silent) and :meth:`FaultProxy.disconnect`.
 
 >>> from pendcon_course.rig.faultproxy import FaultProxy
 >>> FaultProxy.ACTIONS
@@ -49,6 +50,7 @@ class FaultProxy:
         self.rules: list[_Rule] = []
         self.latency = 0.0
         self.silence = False
+        self.mute_device = False
         self.applied = {a: 0 for a in self.ACTIONS}
         self.swallowed = 0
         self._lock = threading.Lock()
@@ -172,7 +174,7 @@ class FaultProxy:
                         return
                     reader.feed(data)
                     for f in reader.frames():
-                        if direction == "up" and self.silence:
+                        if (self.silence if direction == "up" else self.mute_device):
                             self.swallowed += 1
                             continue
                         out = self._mangle(direction, f)
