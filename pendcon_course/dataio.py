@@ -214,18 +214,21 @@ def load(path) -> Record:
     if missing:
         _fail(path, f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}", hline)
     ncol = len(header)
-    arr, lineno = _parse_rows(path, lines, hline, ncol, header)
+    # a recording the rig marked incomplete (a fault right after the start) may hold a single row
+    min_rows = 1 if str(meta.get("complete", "")).strip().lower() == "false" else 2
+    arr, lineno = _parse_rows(path, lines, hline, ncol, header, min_rows)
     cols = {h: arr[:, j].copy() for j, h in enumerate(header)}
     _check_time(path, cols["t"], typed["sample_time"], lineno)
     return Record(typed, cols, path)
 
 
-def _parse_rows(path, lines, hline, ncol, header):
+def _parse_rows(path, lines, hline, ncol, header, min_rows: int = 2):
     """The data rows as an array (fast path: numpy; on any problem, a line-by-line scan that names it)."""
     body = [(n, lines[n - 1].strip()) for n in range(hline + 1, len(lines) + 1)]
     body = [(n, s) for n, s in body if s]
-    if len(body) < 2:
-        _fail(path, f"needs at least 2 data rows, found {len(body)}")
+    if len(body) < min_rows:
+        extra = "" if min_rows == 1 else " (1 is enough in a file marked '# complete: false')"
+        _fail(path, f"needs at least {min_rows} data row{'s' if min_rows > 1 else ''}, found {len(body)}{extra}")
     lineno = [n for n, _ in body]
     try:
         arr = np.loadtxt(io.StringIO("\n".join(s for _, s in body)), delimiter=",", comments=None,

@@ -129,7 +129,17 @@ def test_jitter_within_contract_is_accepted(tmp_path):
 def test_metadata_after_header_and_too_few_rows(tmp_path):
     _refused(_write(tmp_path, HEAD + "t,u,phi,delta\n0,1,0,0\n# note: late\n0.001,1,0,0\n"),
              "metadata line after the header", line=8)
-    _refused(_write(tmp_path, HEAD + "t,u,phi,delta\n0,1,0,0\n", "one.csv"), "at least 2")
+    _refused(_write(tmp_path, HEAD + "t,u,phi,delta\n0,1,0,0\n", "one.csv"), "at least 2",
+             "complete: false")
+
+
+def test_one_row_is_enough_in_a_file_marked_incomplete(tmp_path):
+    """A rig fault right after the start: the one sample taken stays loadable (nothing lost)."""
+    head = HEAD + "# complete: false\n# fault: e-stop by the host\n"
+    rec = load(_write(tmp_path, head + "t,u,phi,delta\n0,1,0,0\n", "one.csv"))
+    assert len(rec) == 1 and rec.meta["complete"] == "false"
+    _refused(_write(tmp_path, head + "t,u,phi,delta\n", "none.csv"), "at least 1")
+    _refused(_write(tmp_path, head + "t,u,phi,delta\n0.5,1,0,0\n", "late.csv"), "start at 0")
 
 
 def test_missing_file(tmp_path):

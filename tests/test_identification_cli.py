@@ -52,3 +52,13 @@ def test_diagnose_bad_input_exit_2(tmp_path):
     assert len(lines) == 1 and str(bad) in lines[0] and ":8:" in lines[0]
     p = _run(str(tmp_path / "missing.csv"))
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_diagnose_too_short_record_exit_2(tmp_path):
+    short = tmp_path / "short.csv"
+    short.write_text("# pendcon-data: 1\n# experiment: step\n# equilibrium: down-down\n"
+                     "# sample_time: 0.001\n# amplitude: 1\nt,u,phi,delta\n0,1,0,0\n0.001,1,0,0\n")
+    p = _run(str(short), "--json")
+    assert p.returncode == 2 and p.stdout == ""
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(short) in lines[0] and "too short" in lines[0], p.stderr

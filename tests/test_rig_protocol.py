@@ -87,6 +87,12 @@ def test_recorder_file_is_valid_while_running_and_after_a_crash(tmp_path):
     rec2.fail("x" * 1000 + "\nsecond line")
     r2 = dataio.load(tmp_path / "f.csv")
     assert r2.meta["complete"] == "false" and len(r2.meta["fault"]) < 200
+    rec3 = Recorder(tmp_path / "one.csv", {"experiment": "free", "equilibrium": "up-up",
+                                           "sample_time": 1e-3}, flush_every=1)
+    rec3.write(0, 0, 0, 0, 0)                   # a fault right after the first sample
+    rec3.fail("e-stop by the host")
+    r3 = dataio.load(tmp_path / "one.csv")
+    assert len(r3) == 1 and r3.meta["fault"] == "e-stop by the host"
 
 
 def test_experiment_validation_and_waveforms():

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..dataio import DataError
 from ..plant import Plant
 from . import selection as sel
 from .candidates import CANDIDATES, fit_candidate
@@ -32,6 +33,9 @@ from .residuals import autocorrelation_test, cross_correlation_test
 __all__ = ["Diagnosis", "diagnose", "OPEN_LOOP", "FAST_SAMPLE_TIME"]
 
 OPEN_LOOP = ("step", "sine", "chirp", "free")
+MIN_SAMPLES = 20
+"""Fewest samples an open-loop record needs to enter the diagnosis (it is split into a fit and a
+validation segment, and the noise level is estimated from it)."""
 FAST_SAMPLE_TIME = 1e-4
 """[s] records sampled at least this fast carry the high-frequency information (resonance); slower
 ones the low-frequency information (friction)."""
@@ -163,6 +167,11 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     y_all = [measured(r) for r in records]
     nom_all = [simulate_record(plant, r) for r in records]
     idx = [i for i, r in enumerate(records) if r.experiment in OPEN_LOOP]
+    for i in idx:
+        if len(records[i]) < MIN_SAMPLES:
+            raise DataError(f"{records[i].path}: {len(records[i])} sample{'s' if len(records[i]) != 1 else ''} "
+                            f"is too short for the diagnosis (an open-loop record needs at least "
+                            f"{MIN_SAMPLES}); leave the file out")
     recs = [records[i] for i in idx]
     not_used = [keys[i] for i in range(len(records)) if i not in idx]
     ym = [y_all[i] for i in idx]

@@ -1,7 +1,7 @@
 """Recording to disk as the experiment runs, in the CONTRACT's CSV format, crash-safe.
 
-The file is valid from its first two rows on: the header says ``# complete: false`` and
-``# fault: recording did not finish`` until :meth:`Recorder.finish` patches those two fixed-width
+The file is valid from its first row on (the loader accepts a single row in a file marked
+incomplete): the header says ``# complete: false`` and ``# fault: recording did not finish`` until :meth:`Recorder.finish` patches those two fixed-width
 lines in place. A run that dies (disconnect, e-stop, watchdog, an exception, even a killed process)
 therefore leaves a file :func:`pendcon_course.dataio.load` accepts, with everything recorded so far,
 marked incomplete; :meth:`Recorder.fail` writes the fault's one-line reason.
