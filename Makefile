@@ -17,9 +17,9 @@ $(STAMP): environment.txt pyproject.toml
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
 
-## test: the whole suite: pytest for the package and nbval for every notebook
+## test: the whole suite: pytest for the package, its docstring examples, and nbval for every notebook
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadgroup --nbval-lax -p no:cacheprovider tests notebooks
+	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadgroup --nbval-lax --doctest-modules -p no:cacheprovider tests notebooks pendcon_course
 
 report: $(STAMP)
 	$(PY) -m pendcon_course report --out report

@@ -17,8 +17,8 @@ fact, poles, margins, Nyquist curve, is identical):
   H2's); the Fig. 3.1 phenomenon exists (a linearly unstable loop that stays up, u at its limits);
 * strong motor: pole placement falls, the LQ (stable, also with the IdHFDyn) falls, the H2 survives and
   settles late, as the paper says; but no pole-placement setting on the grid of :func:`fig_3_1_scan`
-  is linearly unstable with the IdHFDyn and stays up with u at its limits: every one falls within about
-  a second. What the runs show (lambda = 0.7, gamma = 0.05, from a 0.01 rad tilt): on the course
+  is linearly unstable with the IdHFDyn and stays up with u at its limits: all fall within about a
+  second but a marginal one (+0.09 1/s) that never reaches the limit. What the runs show (lambda = 0.7, gamma = 0.05, from a 0.01 rad tilt): on the course
   motor the resonance mode comes in bursts and dies away while the slow swing holds u at a limit,
   |phi - pi| stays below 0.04 rad in the first 0.25 s and below 0.18 rad after; on the strong motor
   the pendulum is tilted by 0.54 rad after 0.25 s and falls with u pinned at a limit. (An observation
@@ -56,7 +56,14 @@ LIMIT_SHARE = 0.1
 
 def torque_equivalent_r(r: float, params: PlantParameters, reference: PlantParameters = NOMINAL) -> float:
     """The weight r [m^2/V^2] on ``params`` that gives the same design in torque terms as ``r`` on
-    ``reference``: the cost weighs (k u)^2 / k^2, so r scales with k^2."""
+    ``reference``: the cost weighs (k u)^2 / k^2, so r scales with k^2.
+
+    Examples
+    --------
+    >>> from pendcon_course.parameters import STRONG_MOTOR
+    >>> torque_equivalent_r(1e-3, STRONG_MOTOR)          # (0.35 / 0.10)^2 * 1e-3
+    0.01225
+    """
     return float(f"{float(r) * (params.k / reference.k) ** 2:.12g}")   # 12 digits: no 0.0122499999...
 
 
