@@ -101,6 +101,12 @@ def _diagnose(args) -> int:
 def _report(args) -> int:
     from .report import run_report
 
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise DataError(f"{args.out}: exists and is not a directory (report --out wants a directory)")
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise DataError(f"{args.out}: cannot create the report directory ({exc.strerror or exc})") from None
     paths = run_report(args.out)
     for pth in paths:
         print(os.path.relpath(pth))

@@ -87,3 +87,14 @@ def test_unknown_command_exit_2():
     proc = subprocess.run([sys.executable, "-m", "pendcon_course", "fly"], capture_output=True,
                           text=True, timeout=60)
     assert proc.returncode == 2 and "invalid choice" in proc.stderr
+
+
+def test_report_out_that_is_a_file_is_one_line(tmp_path, capsys):
+    f = tmp_path / "taken"
+    f.write_text("not a directory")
+    assert main(["report", "--out", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(f) in err[0] and "not a directory" in err[0]
+    assert main(["report", "--out", str(f / "sub")]) == 2          # below a file: cannot create
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot create" in err[0]
