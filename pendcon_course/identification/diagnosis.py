@@ -245,6 +245,8 @@ def _uses(which, rec):
     return True
 
 
+LIGHT_DAMPING = 0.2
+"""A fitted resonance with damping below this [-] is called lightly damped in the evidence."""
 _WORDS = {"resonance": "a lightly damped resonance H(s) at the plant input",
           "delay": "an input delay", "actuator_lag": "an extra first-order lag in the actuator",
           "gain": "an input gain error", "friction": "different friction on joint 1"}
@@ -282,7 +284,10 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         k, e = max(diag.amplitude_errors.items(), key=lambda kv: kv[1]["before_db"])
         head = (f"At {e['omega']:.0f} rad/s ({os.path.basename(k)}) the measured amplitude is {e['before_db']:.0f} dB above "
                 f"the nominal simulation, which predicts almost nothing there. ")
-    txt = (head + f"The data show {_WORDS[cause]} ({_par_text(cause, fits[cause].parameters)}): it lowers "
+    words = _WORDS[cause]
+    if cause == "resonance" and fits[cause].parameters["damping"] >= LIGHT_DAMPING:
+        words = words.replace("a lightly damped", "a well-damped")     # d = 0.5 is not "lightly"
+    txt = (head + f"The data show {words} ({_par_text(cause, fits[cause].parameters)}): it lowers "
            f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} noise variances (z = {s['z']:.0f}).")
     if ties:
         t = ties[0]
