@@ -54,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("rig-emulator", help="serve the simulated rig over the wire protocol (loopback)",
                        description="Run the simulated rig behind the binary wire protocol of "
                                    "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only).")
-    e.add_argument("--port", type=int, required=True)
+    e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
     return p
@@ -113,10 +113,25 @@ def _report(args) -> int:
     return 0
 
 
+def _port(text: str) -> int:
+    """argparse type: a TCP port number 1-65535."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 1 <= n <= 65535:
+        raise argparse.ArgumentTypeError(f"port must be 1-65535, got {n}")
+    return n
+
+
 def _rig_emulator(args) -> int:
     from .rig.emulator import serve
 
-    serve(port=args.port, realtime=args.realtime, seed=args.seed)
+    try:
+        serve(port=args.port, realtime=args.realtime, seed=args.seed)
+    except OSError as exc:
+        print(f"error: cannot serve on 127.0.0.1:{args.port} ({exc.strerror or exc})", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -98,3 +98,22 @@ def test_report_out_that_is_a_file_is_one_line(tmp_path, capsys):
     assert main(["report", "--out", str(f / "sub")]) == 2          # below a file: cannot create
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot create" in err[0]
+
+
+@pytest.mark.parametrize("port", ["99999", "0", "abc"])
+def test_rig_emulator_bad_port_exit_2(port):
+    proc = subprocess.run([sys.executable, "-m", "pendcon_course", "rig-emulator", "--port", port],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "--port" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_rig_emulator_port_in_use_exit_2():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(1)
+        port = s.getsockname()[1]
+        proc = subprocess.run([sys.executable, "-m", "pendcon_course", "rig-emulator", "--port", str(port)],
+                              capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and f"cannot serve on 127.0.0.1:{port}" in proc.stderr
+    assert "Traceback" not in proc.stderr
