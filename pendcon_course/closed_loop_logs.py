@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 import numpy as np
 
@@ -46,6 +47,14 @@ def logs_main(prog: str, description: str, recordings, generate, argv=None) -> i
     ap.add_argument("--out", default=DATA_DIR, help="output folder (default: the bundled data/)")
     ap.add_argument("names", nargs="*", help=f"recordings to make (default all: {', '.join(recordings)})")
     args = ap.parse_args(argv)
-    for p in generate(args.out, args.names or None):
+    unknown = [n for n in args.names if n not in recordings]
+    if unknown:
+        ap.error(f"unknown recording {unknown[0]!r}: use one of {', '.join(recordings)}")
+    try:
+        paths = generate(args.out, args.names or None)
+    except OSError as exc:
+        print(f"error: cannot write into {args.out} ({exc.strerror or exc})", file=sys.stderr)
+        return 2
+    for p in paths:
         print(p)
     return 0
