@@ -73,10 +73,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=BUNDLED_SEED)
     ap.add_argument("--extension", default=EXTENSION_FILE, help="where to write the identified H(s)")
     args = ap.parse_args(argv)
-    paths = write_data(args.data, args.seed)
-    for p in paths:
-        print(f"wrote {os.path.relpath(p)} ({os.path.getsize(p) // 1024} kB)")
-    doc = write_extension(paths, args.extension)
+    try:
+        paths = write_data(args.data, args.seed)
+        for p in paths:
+            print(f"wrote {os.path.relpath(p)} ({os.path.getsize(p) // 1024} kB)")
+        doc = write_extension(paths, args.extension)
+    except OSError as exc:
+        where = getattr(exc, "filename", None) or args.data
+        print(f"error: cannot write {where} ({exc.strerror or exc})", file=sys.stderr)
+        return 2
     print(f"wrote {os.path.relpath(args.extension)}: omega = {doc['omega']} rad/s, "
           f"damping = {doc['damping']}, k = {doc['k']}")
     return 0
