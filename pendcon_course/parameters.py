@@ -122,9 +122,9 @@ STRONG_MOTOR_C_A = 0.35
 """Torque constant [N m/A] of the course's *strong-motor variant* (3.5 x nominal c_a).
 
 Chosen, not measured: the paper gives no motor constant. It is the smallest value on a 0.05 N m/A
-grid (scan in :mod:`pendcon_course.designs.motor_strength`) at which the paper's sentence "the LQ
-controller stabilizes the pendulum but cannot reject 6 V, it falls; H2 rejects it, slowly" holds for
-every large-r LQ tried (r >= 1e-2 m^2/V^2, q_e 0.2-1, the course's gamma = 0.1): 6 V then is k d = 1.05 N m, more than the
+grid (scans recorded in docs/designs.md) at which the paper's sentence "the LQ controller stabilizes
+the pendulum but cannot reject 6 V, it falls; H2 rejects it, slowly" holds for every large-r LQ tried
+(r >= 1e-2 m^2/V^2, q_e 0.2-1, the course's gamma = 0.1): 6 V then is k d = 1.05 N m, more than the
 gravity torque amplitude a1 = 0.96 N m of link 1. On this variant the Fig. 3.1 phenomenon is lost."""
 
 STRONG_MOTOR = NOMINAL.with_(c_a=STRONG_MOTOR_C_A)
