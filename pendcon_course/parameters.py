@@ -19,7 +19,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace, asdict
 
-__all__ = ["PlantParameters", "NOMINAL", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "describe", "G"]
+__all__ = ["PlantParameters", "NOMINAL", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
+           "describe", "G"]
 
 G = 9.81
 """Gravitational acceleration [m/s^2] (standard value rounded as in most lab courses)."""
@@ -129,6 +130,14 @@ gravity torque amplitude a1 = 0.96 N m of link 1. On this variant the Fig. 3.1 p
 
 STRONG_MOTOR = NOMINAL.with_(c_a=STRONG_MOTOR_C_A)
 """The strong-motor variant: NOMINAL with c_a = :data:`STRONG_MOTOR_C_A` (everything else equal)."""
+
+SHORT_LINK_CANDIDATE = NOMINAL.with_(m1=0.40878, l1=0.06477, J1S=0.0054928, m2=0.11971, l2=0.11153,
+                                     J2S=0.0027787, L=0.12502, c_a=0.10025)
+"""A mechanical calibration on which all five Sect. III facts hold at once (found by a random search
+of 1,400 parameter sets, docs/designs.md; checked by ``tests/test_designs_sect3_facts.py``): a shorter
+lower link (L = 0.125 m) and a slower upper mode (omega_2 = 7.3 rad/s), the course's motor. Not used by
+the course: its H2 does not come back within 0.05 rad in 10 s after 6 V, and the Sect. IV-V designs
+were tuned on :data:`NOMINAL`. Units as in :class:`PlantParameters` (kg, m, kg m^2, N m/A)."""
 
 
 def describe(p: PlantParameters = NOMINAL) -> str:
