@@ -62,3 +62,14 @@ def test_diagnose_too_short_record_exit_2(tmp_path):
     assert p.returncode == 2 and p.stdout == ""
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and str(short) in lines[0] and "too short" in lines[0], p.stderr
+
+
+def test_a_single_fast_step_says_the_resonance_is_not_pinned_down():
+    """One 40 ms step at 20 us: a resonance is found, but other starts explain the held-out data as
+    well with other parameters, and the evidence must say so (the full data set must not)."""
+    p = _run("data/step_fast.csv", "--json")
+    assert p.returncode == 0, p.stderr
+    obj = json.loads(p.stdout)
+    assert obj["cause"] == "resonance" and "do not pin the parameters down" in obj["evidence"]
+    full = json.loads(_run(*bundled_files(), "--json").stdout)
+    assert "do not pin" not in full["evidence"]

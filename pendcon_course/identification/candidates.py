@@ -152,13 +152,14 @@ class FitResult:
 
 
 def fit_candidate(cand: Candidate, plant: Plant, records: list, sigmas: list, n_fit: list,
-                  points, max_nfev: int = 10) -> FitResult:
+                  points, max_nfev: int = 10, start: dict | None = None) -> FitResult:
     """Output-error fit of one candidate on the fit segments ``[:n_fit[i]]`` of ``records``.
 
     ``sigmas[i]``: noise standard deviation of (phi, delta) of record i [rad]. The residual of record i
     is divided by sigma and by sqrt(number of its residuals), so each record weighs the same.
+    ``start``: initial parameters (default: :func:`initial_guess` from the ratio ``points``).
     """
-    p0 = initial_guess(cand, points, plant)
+    p0 = dict(start) if start is not None else initial_guess(cand, points, plant)
     lo, hi = cand.bounds_x()
     x0 = np.clip(cand.to_x(p0), lo + 1e-9, hi - 1e-9)
     ys = [measured(r)[:n] for r, n in zip(records, n_fit)]

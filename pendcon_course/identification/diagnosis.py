@@ -8,7 +8,10 @@ Steps (each in its own module):
    broadband records (Welch), on the fit segments only; they seed the candidates' fits;
 3. :mod:`.candidates`: every candidate fitted by output error on the fit segments;
 4. :mod:`.selection`: validation misfit, AIC and a significance test decide;
-5. :mod:`.residuals`: whiteness and input-independence of what the chosen model leaves.
+5. the chosen cause is refitted from two other starts (:data:`RESTART_FACTORS`): a better optimum is
+   taken, and one that explains the held-out data as well with different parameters is reported in
+   the evidence (the data do not determine them: e.g. a single fast step for a resonance);
+6. :mod:`.residuals`: whiteness and input-independence of what the chosen model leaves.
 
 Only open-loop records (step, sine, chirp, free) enter the identification: an open-loop simulation of
 a closed-loop log from its recorded ``u`` says nothing reliable about the plant (the loop is open in
@@ -36,6 +39,14 @@ OPEN_LOOP = ("step", "sine", "chirp", "free")
 MIN_SAMPLES = 20
 """Fewest samples an open-loop record needs to enter the diagnosis (it is split into a fit and a
 validation segment, and the noise level is estimated from it)."""
+RESTART_FACTORS = (0.5, 2.0)
+"""The chosen cause is refitted from its fitted parameters with the first one (omega, tau, T, factor,
+r_c) scaled by these factors: a second optimum that explains the held-out data as well shows that the
+data do not determine the parameters."""
+AMBIGUOUS_MISFIT = 1.15
+"""A restart whose held-out misfit is within this factor of the best counts as explaining the data
+"as well"; ``AMBIGUOUS_SPREAD`` is the relative parameter difference that makes it a different answer."""
+AMBIGUOUS_SPREAD = 0.25
 FAST_SAMPLE_TIME = 1e-4
 """[s] records sampled at least this fast carry the high-frequency information (resonance); slower
 ones the low-frequency information (friction)."""
@@ -75,6 +86,7 @@ class Diagnosis:
     elapsed: float = 0.0
     n_sim: dict = field(default_factory=dict)             # cause -> simulations its fit took
     not_used: list = field(default_factory=list)          # paths of records left out (closed loop)
+    restarts: list = field(default_factory=list)          # the chosen cause refitted from other starts
 
     @property
     def plant(self) -> Plant:
@@ -195,10 +207,11 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     # low-frequency candidates; the resonance needs the fast-sampled ones, friction the slow ones
     visible = [j for j in range(len(recs)) if np.all(np.std(ynom[j][:nfit[j]], axis=0) > sig[j])
                or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * sig[j])]
+    uses = {}
     for cand in CANDIDATES:
         use = [j for j, r in enumerate(recs) if _uses(cand.records, r)
                and (cand.records == "fast" or j in visible)]
-        use = use or list(range(len(recs)))
+        uses[cand.cause] = use = use or list(range(len(recs)))
         nfev = max_nfev if len(cand.names) > 1 else max(3, max_nfev // 2)
         fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
                            [nfit[j] for j in use], points, max_nfev=nfev)
@@ -207,6 +220,23 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
         fits[cand.cause], sims[cand.cause] = fr, ys
         scored[cand.cause] = sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
     cause, ranking, ties = sel.decide(nominal, scored)
+    if cause in fits:
+        cand = next(c for c in CANDIDATES if c.cause == cause)
+        use = uses[cause]
+        for f in RESTART_FACTORS:
+            start = dict(fits[cause].parameters)
+            start[cand.names[0]] = float(np.clip(start[cand.names[0]] * f, cand.lower[0], cand.upper[0]))
+            fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
+                               [nfit[j] for j in use], points, max_nfev=max_nfev, start=start)
+            diag.n_sim[cause] += fr.n_sim
+            ys = [simulate_record(fr.plant, r) for r in recs]
+            sc = sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
+            diag.restarts.append({"parameters": dict(fr.parameters), "misfit": float(sc["misfit"])})
+            if sc["misfit"] < scored[cause]["misfit"]:          # a better optimum: take it
+                diag.restarts[-1]["misfit"], diag.restarts[-1]["parameters"] = (
+                    float(scored[cause]["misfit"]), dict(fits[cause].parameters))
+                fits[cause], sims[cause], scored[cause] = fr, ys, sc
+        cause, ranking, ties = sel.decide(nominal, scored)
     diag.cause, diag.ties, diag.scores, diag.nominal_score = cause, ties, scored, nominal
     diag.plants.update({c: f.plant for c, f in fits.items()})
     if cause in fits:
@@ -298,4 +328,21 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         nxt = [c for c in ranking if c != cause]
         if nxt:
             txt += f" The next best candidate, {nxt[0].replace('_', ' ')}, reaches only {scored[nxt[0]]['misfit']:.3g}."
+    alt = _ambiguous(diag.restarts, fits[cause].parameters, s["misfit"])
+    if alt is not None:
+        txt += (f" But these data do not pin the parameters down: a fit from another start "
+                f"({_par_text(cause, alt['parameters'])}) explains the held-out data as well (misfit "
+                f"{alt['misfit']:.3g}); add an experiment that excites it, e.g. a sine near the resonance.")
     return txt
+
+
+def _ambiguous(restarts, best: dict, best_misfit: float):
+    """The first restart that explains the held-out data as well as ``best`` with parameters more than
+    AMBIGUOUS_SPREAD apart, or None."""
+    for r in restarts:
+        if r["misfit"] > AMBIGUOUS_MISFIT * best_misfit:
+            continue
+        spread = max(abs(r["parameters"][k] - v) / max(abs(v), 1e-300) for k, v in best.items())
+        if spread > AMBIGUOUS_SPREAD:
+            return r
+    return None
