@@ -22,6 +22,10 @@ from ..closed_loop_logs import DATA_DIR
 __all__ = ["load_recording", "fig_3_1", "fig_3_2", "fig_3_2_motors", "fig_sigma_w"]
 
 
+STYLES = {"pole_placement": "--", "lq": ":", "h2": "-"}
+"""Line style per Sect. III controller in the Fig. 3.2 figures (the paper: pole placement dashed)."""
+
+
 def load_recording(name: str, data_dir: str = DATA_DIR):
     """The record ``data/closed_loop_<name>.csv``, or None when it is not there."""
     path = os.path.join(data_dir, f"closed_loop_{name}.csv")
@@ -83,11 +87,10 @@ def fig_3_2(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80, t_
     """Fig. 3.2: the 6 V input disturbance, pole placement (dashed), LQ (dotted) and H2 (solid)."""
     ext = evaluation_plants()["extended"]
     fig, ax = _new(2, 1, (7.5, 6.0))
-    styles = {"pole_placement": "--", "lq": ":", "h2": "-"}
     for name, design in (("pole_placement", pole_placement()), ("lq", lq()), ("h2", h2())):
         sim = disturbance_response(design.K, ext, d=6.0, t_final=t_final)
         rec = load_recording(name, data_dir)
-        ls = styles[name]
+        ls = STYLES[name]
         if rec is not None:
             ax[0].plot(rec.t, rec.phi - np.pi, ls, color="C0", lw=0.9, label=f"{name} 1: rig")
             ax[1].plot(rec.t, rec.u, ls, color="C0", lw=0.6)
@@ -112,15 +115,14 @@ def fig_3_2_motors(path: str | None = None, data_dir: str = DATA_DIR, dpi: int =
     from .motor_strength import MOTORS, motor_runs
     runs = runs or {m: motor_runs(p) for m, p in MOTORS.items()}
     fig, ax = _new(1, 2, (10.0, 3.6))
-    styles = {"pole_placement": "--", "lq": ":", "h2": "-"}
     for a, (motor, params) in zip(ax, MOTORS.items()):
         for name, run in runs[motor].items():
             res = run["result"]
             end = f" (falls at {res.t[-1]:.2f} s)" if res.aborted else ""
-            a.plot(res.t, res.phi - np.pi, styles[name], color="C1", lw=0.9, label=f"{name} 2: simulation{end}")
+            a.plot(res.t, res.phi - np.pi, STYLES[name], color="C1", lw=0.9, label=f"{name} 2: simulation{end}")
             rec = load_recording(f"strong_motor_{name}", data_dir) if motor == "strong" else None
             if rec is not None:
-                a.plot(rec.t, rec.phi - np.pi, styles[name], color="C0", lw=0.9, label=f"{name} 1: rig log")
+                a.plot(rec.t, rec.phi - np.pi, STYLES[name], color="C0", lw=0.9, label=f"{name} 1: rig log")
         a.set_ylim(-1.05, 1.05)
         a.set_xlim(0, 8)
         a.set_xlabel("t [s]")

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..evaluation import closed_loop_poles, disturbance_response, evaluation_plants
+from ..evaluation import closed_loop_poles, disturbance_response, evaluation_plants, is_stable
 from ..parameters import NOMINAL, STRONG_MOTOR, PlantParameters
 from .experiments import run_summary, tilted_run
 from .h2 import H2_DEFAULTS, h2
@@ -42,7 +42,7 @@ from .lq import LQ_DEFAULTS, lq
 from .pole_placement import pole_placement
 
 __all__ = ["MOTORS", "torque_equivalent_r", "motor_designs", "motor_runs", "fig_3_1_scan",
-           "fig_3_1_possible", "LAMBDA_GRID", "GAMMA_GRID", "LIMIT_SHARE"]
+           "fig_3_1_settings", "fig_3_1_possible", "LAMBDA_GRID", "GAMMA_GRID", "LIMIT_SHARE"]
 
 MOTORS = {"course": NOMINAL, "strong": STRONG_MOTOR}
 """The two motors compared: name -> parameters (they differ in c_a only)."""
@@ -85,7 +85,7 @@ def motor_runs(params: PlantParameters, d: float = NOMINAL.d_step, t_final: floa
     for name, design in motor_designs(params, r, q_e).items():
         res = disturbance_response(design.K, ext, d=d, t_final=t_final)
         out[name] = {"design": design, "result": res,
-                     "stable_extended": bool(np.max(closed_loop_poles(design.K, ext).real) < 0),
+                     "stable_extended": is_stable(design.K, ext),
                      "summary": run_summary(res)}
     return out
 
@@ -116,7 +116,12 @@ def fig_3_1_scan(params: PlantParameters, lambdas=LAMBDA_GRID, gammas=GAMMA_GRID
     return rows
 
 
+def fig_3_1_settings(rows) -> list[dict]:
+    """The rows of :func:`fig_3_1_scan` that show Fig. 3.1: linearly unstable, stays up, and u at its
+    limits in at least :data:`LIMIT_SHARE` of the late samples."""
+    return [r for r in rows if r["survives"] and r["share_at_limit"] >= LIMIT_SHARE]
+
+
 def fig_3_1_possible(rows) -> bool:
-    """True when some row of :func:`fig_3_1_scan` shows Fig. 3.1: linearly unstable, stays up, and u
-    at its limits in at least :data:`LIMIT_SHARE` of the late samples."""
-    return any(r["survives"] and r["share_at_limit"] >= LIMIT_SHARE for r in rows)
+    """True when some row of :func:`fig_3_1_scan` shows Fig. 3.1 (:func:`fig_3_1_settings`)."""
+    return bool(fig_3_1_settings(rows))

@@ -16,7 +16,7 @@ from ..evaluation import controller_facts
 from ..report import controller_json
 from .experiments import AGGRESSIVE, aggressive_vs_acceptable, stability_boundary, sigma_w_tradeoff
 from .figures import fig_3_1, fig_3_2, fig_3_2_motors, fig_sigma_w
-from .motor_strength import LIMIT_SHARE, MOTORS, fig_3_1_scan, motor_runs
+from .motor_strength import LIMIT_SHARE, MOTORS, fig_3_1_scan, fig_3_1_settings, motor_runs
 from .h2 import h2
 from .lq import lq
 from .pole_placement import pole_placement
@@ -53,8 +53,7 @@ def contribute(ctx) -> None:
         strength[m] = {"c_a": p.c_a, "disturbance_torque": round(p.k * p.d_step, 9),
                        **{n: {"stable_extended": r["stable_extended"], **r["summary"]} for n, r in runs[m].items()},
                        "fig_3_1_scan": {"unstable_settings": len(scan),
-                                        "stay_up_at_limits": sum(r["survives"] and r["share_at_limit"] >= LIMIT_SHARE
-                                                                 for r in scan)}}
+                                        "stay_up_at_limits": len(fig_3_1_settings(scan))}}
     strength["definitions"] = {
         "c_a": "motor torque constant [N m/A]; 'strong' is parameters.STRONG_MOTOR, designs torque-equivalent",
         "disturbance_torque": "k d [N m] of the 6 V disturbance",

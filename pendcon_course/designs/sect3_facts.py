@@ -18,9 +18,7 @@ Runs: 8 s, 1 ms, the nonlinear plant with friction and the +-10 V limit; the sam
 """
 from __future__ import annotations
 
-import numpy as np
-
-from ..evaluation import closed_loop_poles, disturbance_response, evaluation_plants
+from ..evaluation import disturbance_response, evaluation_plants, is_stable
 from ..parameters import PlantParameters
 from .experiments import tilted_run
 from .h2 import H2_DEFAULTS, h2
@@ -32,10 +30,6 @@ __all__ = ["sect3_facts", "FACTS"]
 
 FACTS = ("F1", "F2", "F3", "F4", "F5")
 """The fact names of :func:`sect3_facts`, in the module docstring's order."""
-
-
-def _worst(K, plant) -> float:
-    return float(np.max(closed_loop_poles(K, plant).real))
 
 
 def _falls(K, plant, t_final) -> bool:
@@ -52,12 +46,12 @@ def sect3_facts(params: PlantParameters, r_base=(1e-2, 1e-1), lq_gammas=(0.1, 0.
     out = {}
     try:
         K = pole_placement(1.0, 0.05, params=params).K
-        out["F1"] = _worst(K, nom) < 0 < _worst(K, ext)
+        out["F1"] = is_stable(K, nom) and not is_stable(K, ext)
     except ValueError:
         out["F1"] = False
     try:
         K = pole_placement(0.5, 0.05, params=params).K
-        out["F2"] = _worst(K, ext) < 0 and _falls(K, ext, t_final)
+        out["F2"] = is_stable(K, ext) and _falls(K, ext, t_final)
     except ValueError:
         out["F2"] = False
     out["F3"] = fig_3_1_possible(fig_3_1_scan(params))
@@ -70,12 +64,12 @@ def sect3_facts(params: PlantParameters, r_base=(1e-2, 1e-1), lq_gammas=(0.1, 0.
                 K = lq(r=r, q_e=q_e, params=params, gamma=g).K
             except ValueError:
                 continue
-            if _worst(K, ext) < 0 and _falls(K, ext, t_final) and not tilted_run(K, ext).aborted:
+            if is_stable(K, ext) and _falls(K, ext, t_final) and not tilted_run(K, ext).aborted:
                 f4_gamma = g
                 break
         try:
             Kh = h2(sigma_w=H2_DEFAULTS["sigma_w"], r=r, q_e=q_e, params=params).K
-            f5 = _worst(Kh, ext) < 0 and not _falls(Kh, ext, t_final)
+            f5 = is_stable(Kh, ext) and not _falls(Kh, ext, t_final)
         except ValueError:
             f5 = False
         tried.append({"F4": f4_gamma is not None, "F5": f5, "r_base": rb, "lq_gamma": f4_gamma})
