@@ -208,34 +208,35 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     visible = [j for j in range(len(recs)) if np.all(np.std(ynom[j][:nfit[j]], axis=0) > sig[j])
                or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * sig[j])]
     uses = {}
+
+    def fit_and_score(cand, nfev, start=None):
+        """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score)."""
+        use = uses[cand.cause]
+        fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
+                           [nfit[j] for j in use], points, max_nfev=nfev, start=start)
+        diag.n_sim[cand.cause] = diag.n_sim.get(cand.cause, 0) + fr.n_sim
+        ys = [simulate_record(fr.plant, r) for r in recs]
+        return fr, ys, sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
+
     for cand in CANDIDATES:
         use = [j for j, r in enumerate(recs) if _uses(cand.records, r)
                and (cand.records == "fast" or j in visible)]
-        uses[cand.cause] = use = use or list(range(len(recs)))
+        uses[cand.cause] = use or list(range(len(recs)))
         nfev = max_nfev if len(cand.names) > 1 else max(3, max_nfev // 2)
-        fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
-                           [nfit[j] for j in use], points, max_nfev=nfev)
-        diag.n_sim[cand.cause] = fr.n_sim
-        ys = [simulate_record(fr.plant, r) for r in recs]
-        fits[cand.cause], sims[cand.cause] = fr, ys
-        scored[cand.cause] = sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
+        fits[cand.cause], sims[cand.cause], scored[cand.cause] = fit_and_score(cand, nfev)
     cause, ranking, ties = sel.decide(nominal, scored)
     if cause in fits:
         cand = next(c for c in CANDIDATES if c.cause == cause)
-        use = uses[cause]
-        for f in RESTART_FACTORS:
-            start = dict(fits[cause].parameters)
+        best, others = (fits[cause], sims[cause], scored[cause]), []
+        for f in RESTART_FACTORS:          # each restart starts from the best fit so far
+            start = dict(best[0].parameters)
             start[cand.names[0]] = float(np.clip(start[cand.names[0]] * f, cand.lower[0], cand.upper[0]))
-            fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
-                               [nfit[j] for j in use], points, max_nfev=max_nfev, start=start)
-            diag.n_sim[cause] += fr.n_sim
-            ys = [simulate_record(fr.plant, r) for r in recs]
-            sc = sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
-            diag.restarts.append({"parameters": dict(fr.parameters), "misfit": float(sc["misfit"])})
-            if sc["misfit"] < scored[cause]["misfit"]:          # a better optimum: take it
-                diag.restarts[-1]["misfit"], diag.restarts[-1]["parameters"] = (
-                    float(scored[cause]["misfit"]), dict(fits[cause].parameters))
-                fits[cause], sims[cause], scored[cause] = fr, ys, sc
+            new = fit_and_score(cand, max_nfev, start)
+            if new[2]["misfit"] < best[2]["misfit"]:          # a better optimum: take it
+                best, new = new, best
+            others.append(new)
+        fits[cause], sims[cause], scored[cause] = best
+        diag.restarts = [{"parameters": dict(t[0].parameters), "misfit": float(t[2]["misfit"])} for t in others]
         cause, ranking, ties = sel.decide(nominal, scored)
     diag.cause, diag.ties, diag.scores, diag.nominal_score = cause, ties, scored, nominal
     diag.plants.update({c: f.plant for c, f in fits.items()})
