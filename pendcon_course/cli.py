@@ -1,5 +1,11 @@
-"""The command line of ``../shared/CONTRACT.md``: ``python -m pendcon_course simulate|diagnose|report``
-(and ``rig-emulator`` for the rig adapter).
+"""The course's command line: ``python -m pendcon_course simulate|diagnose|report|rig|import|...``
+(reference: ``docs/reference.md``).
+
+Every command takes ``--rig FILE`` (a rig profile, :mod:`pendcon_course.rigs`); without it the
+environment variable ``PENDCON_RIG`` names the file; without both the course's own rig is used. The
+profile is validated before anything else runs and then exported as ``PENDCON_RIG``, so that
+:data:`pendcon_course.parameters.NOMINAL`, resolved when the package's modules are first imported, is
+the rig's parameter set in every command.
 
 Exit status: 0 on success (any diagnosis is a success), 2 for unusable input (one line on stderr:
 ``error: FILE[:LINE]: what is wrong``), 1 for an unexpected internal failure (also one line).
@@ -25,9 +31,18 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m pendcon_course",
                 description="PendCon course: simulate, diagnose and report on the uncertain inverted "
-                            "double pendulum (see ../shared/CONTRACT.md).")
+                            "double pendulum, on the course's rig or your own (docs/reference.md).")
+    p.add_argument("--rig", metavar="FILE", default=None, help=_RIG_HELP)
+    rig_opt = _Parser(add_help=False)
+    rig_opt.add_argument("--rig", metavar="FILE", default=argparse.SUPPRESS, help=_RIG_HELP)
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+    _add = sub.add_parser
+
+    def add_parser(name, **kw):
+        return _add(name, parents=[rig_opt], **kw)
+
+    sub.add_parser = add_parser
     s = sub.add_parser("simulate", help="drive the model with a data file's t,u columns",
                        description="Drive the model with the t,u columns of IN (zero-order hold at its "
                                    "sample_time) from rest at IN's equilibrium; write OUT in the CONTRACT "
@@ -57,7 +72,26 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
+    g = sub.add_parser("rig", help="rig profiles: show the active one or a file",
+                       description="Rig profiles (TOML, one per physical rig): 'rig show [FILE]' prints every "
+                                   "parameter with unit, value and source.")
+    gsub = g.add_subparsers(dest="rig_command", metavar="ACTION", parser_class=_Parser)
+    gsub.required = True
+    gs = gsub.add_parser("show", help="print every parameter of a profile (default: the active rig)")
+    gs.add_argument("file", nargs="?", metavar="FILE", help="a rig profile (default: --rig, $PENDCON_RIG, "
+                                                             "or the course's own rig)")
+    from .logimport import add_arguments as _import_arguments
+
+    _import_arguments(sub.add_parser(
+        "import", help="turn a foreign log (CSV with a header row) into the course's data format",
+        description="Map columns of a foreign CSV log (any names, non-uniform time) onto the course's "
+                    "columns with optional sign, scale and offset (--map phi=pos1+3.14159, "
+                    "--map u=-tau1*2.5, --map 't=time_ms/1000'); angles are interpolated and inputs "
+                    "zero-order held onto a uniform grid; the jitter found goes into the metadata."))
     return p
+
+
+_RIG_HELP = ("rig profile (TOML) to use instead of $PENDCON_RIG or the course's own rig")
 
 
 def _simulate(args) -> int:
@@ -135,12 +169,61 @@ def _rig_emulator(args) -> int:
     return 0
 
 
+def _rig_show(args) -> int:
+    from . import rigs
+
+    profile = rigs.load(args.file) if args.file else rigs.active()
+    print(rigs.show(profile))
+    return 0
+
+
+def _import(args) -> int:
+    from .logimport import run
+
+    return run(args)
+
+
+def _rig(args) -> int:
+    return {"show": _rig_show}[args.rig_command](args)
+
+
+def _select_rig(rig_file, argv) -> int | None:
+    """Validate the profile and export it as PENDCON_RIG; returns an exit status to stop with, or None.
+
+    ``parameters.NOMINAL`` is resolved once, when the package's modules are first imported, from
+    ``$PENDCON_RIG``: so the variable is set *before* they are imported. When they were imported already
+    (``main`` called inside a running program) and with another rig, the command runs in a fresh
+    interpreter so that every default really is the requested rig's; the caller's environment is kept.
+    """
+    if rig_file is None:
+        return None  # $PENDCON_RIG (or nothing): parameters.py resolves it itself
+    wanted = os.path.abspath(rig_file)
+    if "pendcon_course.parameters" not in sys.modules:
+        os.environ["PENDCON_RIG"] = wanted
+        from . import rigs  # imports parameters with the variable set (a bad file: RigError, exit 2)
+
+        rigs.load(wanted)
+        return None
+    from . import parameters, rigs
+
+    if parameters.NOMINAL == rigs.load(wanted).parameters:
+        return None
+    import subprocess
+
+    return subprocess.run([sys.executable, "-m", "pendcon_course", *argv],
+                          env={**os.environ, "PENDCON_RIG": wanted}).returncode
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
-               "rig-emulator": _rig_emulator}[args.command]
+               "rig-emulator": _rig_emulator, "rig": _rig, "import": _import}[args.command]
     try:
+        status = _select_rig(getattr(args, "rig", None), argv)
+        if status is not None:
+            return status
         return handler(args)
     except DataError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -1,6 +1,6 @@
 """Every physical parameter of the course's pendulum, in one typed place.
 
-The paper (``../shared/paper.md``) gives the structure of the model and a few numbers (the PWM time
+The paper (the course's summary of it: ``docs/paper.md``) gives the structure of the model and a few numbers (the PWM time
 constant, the identified high-frequency dynamics, the all-pass time constant, the 6 V disturbance) but
 no masses or lengths. The mechanical values below are a plausible lab-scale set (links of a few tenths
 of a metre, masses of a few hundred grams, an encoder of 8192 counts per revolution, an amplifier that
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace, asdict
 
-__all__ = ["PlantParameters", "NOMINAL", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
+__all__ = ["PlantParameters", "NOMINAL", "COURSE", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
            "describe", "G"]
 
 G = 9.81
@@ -116,11 +116,28 @@ class PlantParameters:
         return asdict(self)
 
 
-NOMINAL = PlantParameters()
-"""The course's nominal parameter set."""
+COURSE = PlantParameters()
+"""The course's own parameter set: the reference rig that synthesized ``data/`` (profile ``course``)."""
 
-STRONG_MOTOR_C_A = 0.35
-"""Torque constant [N m/A] of the course's *strong-motor variant* (3.5 x nominal c_a).
+
+def describe(p: PlantParameters | None = None) -> str:
+    """A table of every parameter: name, value, unit, source (default: the active rig's, :data:`NOMINAL`)."""
+    p = NOMINAL if p is None else p
+    def value(v):
+        return f"{v:<12s}" if isinstance(v, str) else f"{v:<12.6g}"
+
+    rows = [f"{f.name:20s} {value(getattr(p, f.name))} {f.metadata['unit']:10s} {f.metadata['source']}"
+            for f in fields(p)]
+    return "\n".join(rows)
+
+
+# The bundled rig profiles (pendcon_course/rigs/*.toml) are the one source of the variants; the active
+# profile (--rig FILE / $PENDCON_RIG, else the course's) is NOMINAL. Imported here, after COURSE exists,
+# because a profile is "the course's parameters with some changed".
+from .rigs.profile import _active_parameters, _bundled_parameters  # noqa: E402
+
+STRONG_MOTOR = _bundled_parameters("strong_motor")
+"""The strong-motor variant (profile ``strong_motor``): COURSE with c_a = :data:`STRONG_MOTOR_C_A`.
 
 Chosen, not measured: the paper gives no motor constant. It is the smallest value on a 0.05 N m/A
 grid (scans recorded in docs/designs.md) at which the paper's sentence "the LQ controller stabilizes
@@ -128,20 +145,15 @@ the pendulum but cannot reject 6 V, it falls; H2 rejects it, slowly" holds for e
 (r >= 1e-2 m^2/V^2, q_e 0.2-1, the course's gamma = 0.1): 6 V then is k d = 1.05 N m, more than the
 gravity torque amplitude a1 = 0.96 N m of link 1. On this variant the Fig. 3.1 phenomenon is lost."""
 
-STRONG_MOTOR = NOMINAL.with_(c_a=STRONG_MOTOR_C_A)
-"""The strong-motor variant: NOMINAL with c_a = :data:`STRONG_MOTOR_C_A` (everything else equal)."""
+STRONG_MOTOR_C_A = STRONG_MOTOR.c_a
+"""Torque constant [N m/A] of the strong-motor variant (3.5 x the course's c_a)."""
 
-SHORT_LINK_CANDIDATE = NOMINAL.with_(m1=0.40878, l1=0.06477, J1S=0.0054928, m2=0.11971, l2=0.11153,
-                                     J2S=0.0027787, L=0.12502, c_a=0.10025)
-"""A mechanical calibration on which all five Sect. III facts hold at once (found by a random search
-of 1,400 parameter sets, docs/designs.md; checked by ``tests/test_designs_sect3_facts.py``): a shorter
-lower link (L = 0.125 m) and a slower upper mode (omega_2 = 7.3 rad/s), the course's motor. Not used by
-the course: its H2 does not come back within 0.05 rad in 10 s after 6 V, and the Sect. IV-V designs
-were tuned on :data:`NOMINAL`. Units as in :class:`PlantParameters` (kg, m, kg m^2, N m/A)."""
+SHORT_LINK_CANDIDATE = _bundled_parameters("short_link")
+"""A mechanical calibration on which all five Sect. III facts hold at once (profile ``short_link``; found by
+a random search of 1,400 parameter sets, docs/designs.md; checked by ``tests/test_designs_sect3.py``): a
+shorter lower link (L = 0.125 m) and a slower upper mode (omega_2 = 7.3 rad/s), the course's motor. Its H2
+does not come back within 0.05 rad in 10 s after 6 V. Units as in :class:`PlantParameters`."""
 
-
-def describe(p: PlantParameters = NOMINAL) -> str:
-    """A table of every parameter: name, value, unit, source."""
-    rows = [f"{f.name:20s} {getattr(p, f.name):<12.6g} {f.metadata['unit']:10s} {f.metadata['source']}"
-            for f in fields(p)]
-    return "\n".join(rows)
+NOMINAL = _active_parameters()
+"""The ACTIVE rig's parameter set: the profile named by ``--rig FILE`` or ``$PENDCON_RIG`` when the package
+was imported, else :data:`COURSE`. Every default in the package is this set."""

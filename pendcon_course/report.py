@@ -1,7 +1,8 @@
 """``python -m pendcon_course report``: the whole course, headless, on the bundled data.
 
-Writes ``DIR/plant.json``, ``DIR/controllers.json``, ``DIR/summary.json`` and the figures (PNG) as the
-CONTRACT describes. The plant part is here; the other parts are contributed, in this order, by
+Writes ``DIR/plant.json``, ``DIR/controllers.json``, ``DIR/summary.json`` and the figures (PNG) as
+``docs/reference.md`` describes, for the active rig profile (both JSON files record its name and the
+sha256 of its file under ``"rig"``). The plant part is here; the other parts are contributed, in this order, by
 
 1. :mod:`pendcon_course.identification.report_part` (the extension, fit_before/fit_after per file),
 2. :mod:`pendcon_course.designs.report_part` (pole placement, LQ, H2 and their Sect. III figures),
@@ -24,6 +25,7 @@ from .extension import identified_resonance
 from .linearize import up_up
 from .mechanics import state_names
 from .parameters import NOMINAL
+from .rigs import active as active_rig
 
 __all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json"]
 
@@ -104,6 +106,9 @@ def run_report(out: str = "report") -> list[str]:
     matplotlib.use("Agg")
     ctx = ReportContext(out)
     ctx.plant = plant_json()
+    rig = active_rig().as_json()  # which profile (name and content hash) produced this report
+    ctx.plant["rig"] = rig
+    ctx.summary["rig"] = rig
     for name in PARTS:
         importlib.import_module(name).contribute(ctx)
     paths = []
