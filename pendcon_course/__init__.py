@@ -4,7 +4,7 @@ The package behind the notebooks: the plant (:mod:`.parameters`, :mod:`.mechanic
 :mod:`.linearize`, :mod:`.actuator`, :mod:`.plant`), the simulator (:mod:`.simulate`), recorded data
 (:mod:`.dataio`), identification and diagnosis (:mod:`.identification`), the designs (:mod:`.designs`),
 robust synthesis and analysis (:mod:`.robust`), the rig adapter (:mod:`.rig`) and the headless
-report (:mod:`.report`). Conventions and units: ``../shared/CONTRACT.md`` (SI throughout).
+report (:mod:`.report`). Conventions, units and file formats: ``docs/reference.md`` (SI throughout).
 """
 from .dataio import DataError
 
