@@ -33,19 +33,25 @@ The paper's typos, and how this module resolves them:
    gives both. The paper's name M_r in (2.1) is its M_f.
 5. The spring mass's own contribution to J1 (its distance from D1 changes with z) is second order in z
    and, like the paper, neglected: M(q) is used exactly as printed.
+
+Beyond the paper (real rigs, all neutral on the course's rig): the rotor inertias of geared motors at D1
+and D2 (``J_rotor1``, ``gear1``, ``J_rotor2``, ``gear2``: constant terms in M(q)), a known torque ``u2``
+at D2 (on delta = psi - phi, reaction on link 1) and a torque-input rig (``input = "torque"``: the
+torque gain k is 1). The equations themselves are written once, in :mod:`pendcon_course.equations`
+(compiled, shared with the simulator's kernel); this module wraps them for numpy callers.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from . import equations as eq
+from .equations import V_EPS
 from .parameters import NOMINAL, PlantParameters
 
-__all__ = ["CONFIGURATIONS", "V_EPS", "n_dof", "state_names", "mass_matrix", "coriolis", "gravity",
-           "friction", "rhs", "energy", "equilibrium_state", "EQUILIBRIA"]
+__all__ = ["CONFIGURATIONS", "V_EPS", "n_dof", "state_names", "mass_matrix", "generalized_forces",
+           "rhs", "energy", "equilibrium_state", "EQUILIBRIA"]
 
 CONFIGURATIONS = ("double", "bar", "spring")
-V_EPS = 1e-2
-"""Velocity scale [rad/s] of the regularised Coulomb friction sign(v) ~ tanh(v / V_EPS)."""
 
 EQUILIBRIA = {"down-down": (0.0, 0.0), "up-up": (np.pi, 0.0), "down-up": (0.0, np.pi),
               "up-down": (np.pi, np.pi)}
@@ -69,69 +75,53 @@ def state_names(config: str) -> list[str]:
     return names + ["z", "z_dot"] if n_dof(config) == 3 else names
 
 
-def _q(x, config):
-    """(psi, phi, z) and their rates from a state vector."""
-    x = np.asarray(x, dtype=float)
-    if n_dof(config) == 3:
-        return np.array([x[2], x[0], x[4]]), np.array([x[3], x[1], x[5]])
-    return np.array([x[2], x[0], 0.0]), np.array([x[3], x[1], 0.0])
+def _state(x, config) -> np.ndarray:
+    n = 2 * n_dof(config)
+    x = np.ascontiguousarray(x, dtype=float)
+    if x.shape != (n,):
+        raise ValueError(f"state must be {n} numbers {tuple(state_names(config))}, got shape {x.shape}")
+    return x
 
 
 def mass_matrix(q, p: PlantParameters = NOMINAL, config: str = "double") -> np.ndarray:
-    """M(q) of the paper (3x3 over (psi, phi, z)) [kg m^2, kg m, kg]."""
+    """M(q) of the paper, rotor terms included (3x3 over (psi, phi, z)) [kg m^2, kg m, kg].
+
+    ``q = (psi, phi, z)``; without the spring the z row and column are (0, 0, 1).
+    """
     psi, phi, _ = q
-    cd = np.cos(psi - phi)
-    m0, l0 = (p.m0, p.L0) if config == "spring" else (0.0, 0.0)
-    return np.array([[p.J2, p.b * cd, 0.0],
-                     [p.b * cd, p.J1(config), -m0 * l0 * np.cos(phi)],
-                     [0.0, -m0 * l0 * np.cos(phi), m0 if config == "spring" else 1.0]])
+    x = np.array([phi, 0.0, psi, 0.0, 0.0, 0.0])
+    m11, m12, m22, m1z, mzz = eq.mass(x, eq.pack(p, config))
+    return np.array([[m22, m12, 0.0], [m12, m11, m1z], [0.0, m1z, mzz]])
 
 
-def coriolis(q, qd, p: PlantParameters = NOMINAL, config: str = "double") -> np.ndarray:
-    """C(q, q') q' of the paper [N m, N m, N]."""
-    psi, phi, _ = q
-    psid, phid, _ = qd
-    sd = np.sin(psi - phi)
-    m0l0 = p.m0 * p.L0 if config == "spring" else 0.0
-    return np.array([p.b * sd * phid ** 2, -p.b * sd * psid ** 2, m0l0 * np.sin(phi) * phid ** 2])
+def generalized_forces(x, torque: float = 0.0, p: PlantParameters = NOMINAL, config: str = "double",
+                       friction_on: bool = True, u2: float = 0.0) -> np.ndarray:
+    """Q - C(q, q') q' - g(q) over (psi, phi, z) [N m, N m, N]: the right-hand side of M q'' = ...
 
-
-def gravity(q, p: PlantParameters = NOMINAL, config: str = "double") -> np.ndarray:
-    """g(q) of the paper: dP/dq [N m, N m, N]."""
-    psi, phi, z = q
-    return np.array([p.a2 * np.sin(psi), p.a1 * np.sin(phi), p.c * z if config == "spring" else 0.0])
-
-
-def friction(qd, p: PlantParameters = NOMINAL) -> np.ndarray:
-    """Generalised friction forces M_f (typos 2-4 resolved) [N m, N m, N]."""
-    psid, phid, _ = qd
-    dd = psid - phid
-    f1 = p.r_phi_c * np.tanh(phid / V_EPS) + p.r_phi_v * phid
-    f2 = p.r_psi_c * np.tanh(dd / V_EPS) + p.r_psi_v * dd
-    return np.array([f2, f1 - f2, 0.0])
+    ``torque`` [N m] is the motor torque about D1, ``u2`` [N m] the known torque at D2.
+    """
+    x = _state(x, config)
+    xx = np.concatenate([x, np.zeros(6 - x.size)])
+    r_phi, r_psi, r_z = eq.forces(xx, float(torque), float(u2), eq.pack(p, config, bool(friction_on)))
+    return np.array([r_psi, r_phi, r_z])
 
 
 def rhs(x, torque: float, p: PlantParameters = NOMINAL, config: str = "double",
-        friction_on: bool = True) -> np.ndarray:
-    """dx/dt of the mechanics for a motor torque ``torque`` = M_a [N m] about D1."""
-    q, qd = _q(x, config)
-    tau = np.array([0.0, torque, 0.0])
-    f = tau - coriolis(q, qd, p, config) - gravity(q, p, config)
-    if friction_on:
-        f = f - friction(qd, p)
-    qdd = np.linalg.solve(mass_matrix(q, p, config), f)
-    out = [qd[1], qdd[1], qd[0], qdd[0]]
-    if n_dof(config) == 3:
-        out += [qd[2], qdd[2]]
-    return np.array(out)
+        friction_on: bool = True, u2: float = 0.0) -> np.ndarray:
+    """dx/dt of the mechanics for a motor torque ``torque`` = M_a [N m] about D1 and a known torque
+    ``u2`` [N m] at D2 (on delta = psi - phi, its reaction on link 1); state order of this module."""
+    x = _state(x, config)
+    out = np.empty(x.size)
+    eq.deriv(x, float(torque), float(u2), eq.pack(p, config, bool(friction_on)), out)
+    return out
 
 
 def energy(x, p: PlantParameters = NOMINAL, config: str = "double") -> float:
-    """Total energy K + P [J] with P as in the paper (zero at phi = psi = pi/2, z = 0)."""
-    q, qd = _q(x, config)
+    """Total energy T + P [J], rotors included, with P as in the paper (zero at phi = psi = pi/2, z = 0)."""
+    x = _state(x, config)
+    q = np.array([x[2], x[0], x[4] if x.size == 6 else 0.0])
+    qd = np.array([x[3], x[1], x[5] if x.size == 6 else 0.0])
     m = mass_matrix(q, p, config)
-    if config != "spring":
-        m[2, 2] = 0.0
     kin = 0.5 * qd @ m @ qd
     pot = -p.a1 * np.cos(q[1]) - p.a2 * np.cos(q[0])
     if config == "spring":
@@ -147,4 +137,3 @@ def equilibrium_state(name: str, config: str = "double") -> np.ndarray:
     x = np.zeros(2 * n_dof(config))
     x[0], x[2] = phi, phi + delta
     return x
-

@@ -17,16 +17,21 @@ All values are SI.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields, replace, asdict
 
 __all__ = ["PlantParameters", "NOMINAL", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
-           "describe", "G"]
+           "describe", "G", "INPUTS"]
+
+INPUTS = ("voltage", "torque")
+"""What the input ``u`` of a rig is: the PWM amplifier's input voltage [V] (the course's rig) or the
+torque about D1 [N m] itself (a torque-commanded rig: no amplifier, no PWM lag, torque gain 1)."""
 
 G = 9.81
 """Gravitational acceleration [m/s^2] (standard value rounded as in most lab courses)."""
 
 
-def _p(default: float, unit: str, source: str):
+def _p(default, unit: str, source: str):
     return field(default=default, metadata={"unit": unit, "source": source})
 
 
@@ -55,11 +60,24 @@ class PlantParameters:
     # --- actuator (paper Sect. II: M_a = c_a k_i u = k u) ---
     c_a: float = _p(0.10, "N m/A", "chosen: motor torque constant")
     k_i: float = _p(0.50, "A/V", "chosen: transconductance of the PWM current amplifier")
-    u_max: float = _p(10.0, "V", "chosen: amplifier input limit, so the 6 V disturbance leaves 4 V")
+    u_max: float | None = _p(10.0, "V", "chosen: amplifier input limit, so the 6 V disturbance leaves 4 V "
+                                        "(None or inf: no limit; N m on a torque-input rig)")
     T_pwm: float = _p(0.00035, "s", "paper Sect. II: the PWM amplifier is close to a PT1 with 0.35 ms")
+    input: str = _p("voltage", "-", "the course's rig: u is the PWM amplifier input [V]; 'torque': u is the "
+                                    "torque at D1 [N m] (no amplifier, no PWM lag, torque gain 1)")
+    # --- motor rotors behind gears (a real rig's geared motors; the course's rig has none) ---
+    J_rotor1: float = _p(0.0, "kg m^2", "course rig: none (direct drive); rotor of a motor at D1 on the base, "
+                                        "turning at gear1 * phi_dot")
+    gear1: float = _p(1.0, "-", "course rig: 1; signed gear ratio rotor speed / phi_dot of the D1 motor")
+    J_rotor2: float = _p(0.0, "kg m^2", "course rig: none; rotor of a motor at D2 carried by link 1 (powered or "
+                                        "not; its mass belongs to link 1), turning at phi_dot + gear2 * delta_dot")
+    gear2: float = _p(1.0, "-", "course rig: 1; signed gear ratio of the D2 motor (rotor speed relative to "
+                                "link 1 / delta_dot)")
     # --- sensors ---
     encoder_resolution: float = _p(
         7.669903939428206e-4, "rad", "2 pi / 8192: 2048-line quadrature encoders on both joints")
+    offset_phi: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of phi: measured = true + offset")
+    offset_delta: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of delta: measured = true + offset")
     # --- horizontal bar and spring (paper Sect. II and V) ---
     L0: float = _p(0.15, "m", "chosen: half length of the horizontal bar (2 L0 = 0.30 m)")
     m0: float = _p(0.050, "kg", "chosen: each of the two masses on the bar")
@@ -74,14 +92,39 @@ class PlantParameters:
     T_A: float = _p(0.004, "s", "paper Sect. IV: time constant of the all-pass before the amplifier")
     d_step: float = _p(6.0, "V", "paper Sect. III: constant additive input disturbance")
 
+    def __post_init__(self):
+        if self.input not in INPUTS:
+            raise ValueError(f"unknown input {self.input!r}: use one of {', '.join(INPUTS)}")
+
     # ----- derived quantities (paper Sect. II) -----
     @property
     def k(self) -> float:
-        """Torque per volt k = c_a k_i [N m/V]."""
-        return self.c_a * self.k_i
+        """Torque per unit input: k = c_a k_i [N m/V]; 1 on a torque-input rig (u is the torque)."""
+        return 1.0 if self.input == "torque" else self.c_a * self.k_i
+
+    @property
+    def u_limit(self) -> float:
+        """The input limit as a number: ``u_max``, or inf when there is none [V or N m]."""
+        return math.inf if self.u_max is None else float(self.u_max)
+
+    @property
+    def rotor_inertias(self) -> tuple[float, float, float]:
+        """(M11, M12, M22) the rotors add to M(q) over (phi, psi) [kg m^2].
+
+        The D1 rotor turns at ``gear1 phi_dot``, the D2 rotor at ``phi_dot + gear2 delta_dot =
+        (1 - gear2) phi_dot + gear2 psi_dot``; their kinetic energies
+        1/2 J_rotor1 (gear1 phi_dot)^2 + 1/2 J_rotor2 ((1 - gear2) phi_dot + gear2 psi_dot)^2 give
+        M11 += J_rotor1 gear1^2 + J_rotor2 (1 - gear2)^2, M12 += J_rotor2 gear2 (1 - gear2),
+        M22 += J_rotor2 gear2^2.
+        """
+        g1, g2 = self.gear1, self.gear2
+        return (self.J_rotor1 * g1 * g1 + self.J_rotor2 * (1.0 - g2) ** 2,
+                self.J_rotor2 * g2 * (1.0 - g2), self.J_rotor2 * g2 * g2)
 
     def J1(self, config: str = "double") -> float:
-        """J1 = J1S + m1 l1^2 + m2 L^2 (+ 2 m0 L0^2 and the bar with the bar fitted) [kg m^2]."""
+        """J1 = J1S + m1 l1^2 + m2 L^2 (+ 2 m0 L0^2 and the bar with the bar fitted) [kg m^2].
+
+        The links alone: the rotor terms are :attr:`rotor_inertias`."""
         j = self.J1S + self.m1 * self.l1 ** 2 + self.m2 * self.L ** 2
         if config in ("bar", "spring"):
             j += 2.0 * self.m0 * self.L0 ** 2 + self.J_bar
@@ -142,6 +185,9 @@ were tuned on :data:`NOMINAL`. Units as in :class:`PlantParameters` (kg, m, kg m
 
 def describe(p: PlantParameters = NOMINAL) -> str:
     """A table of every parameter: name, value, unit, source."""
-    rows = [f"{f.name:20s} {getattr(p, f.name):<12.6g} {f.metadata['unit']:10s} {f.metadata['source']}"
+    def fmt(v):
+        return f"{v:<12.6g}" if isinstance(v, (int, float)) else f"{str(v):<12s}"
+
+    rows = [f"{f.name:20s} {fmt(getattr(p, f.name))} {f.metadata['unit']:10s} {f.metadata['source']}"
             for f in fields(p)]
     return "\n".join(rows)
