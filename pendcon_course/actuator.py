@@ -13,6 +13,10 @@ its blocks, in signal order:
 
 All blocks have unit DC gain except ``gain``. Linear analysis (:func:`chain_lti`) and the simulator use
 this same chain, so an extension switched on here is switched on everywhere.
+
+A torque-input rig (``PlantParameters.input == "torque"``) has no amplifier: ``u`` is the torque about
+D1 [N m], :meth:`Actuator.nominal` gives it no PWM lag, its limit is ``u_max`` [N m] (or none), and the
+torque gain ``k`` is 1 (:attr:`PlantParameters.k`).
 """
 from __future__ import annotations
 
@@ -71,14 +75,15 @@ class Actuator:
 
     @classmethod
     def nominal(cls, p: PlantParameters = NOMINAL) -> "Actuator":
-        """The nominal model's actuator: limit and PWM lag only."""
-        return cls(u_max=p.u_max, T_pwm=p.T_pwm)
+        """The nominal model's actuator: limit and PWM lag only (a torque-input rig: the limit only;
+        ``u_max`` None or inf: no limit)."""
+        u_max = None if p.u_max is None or not np.isfinite(p.u_max) else float(p.u_max)
+        return cls(u_max=u_max, T_pwm=0.0 if p.input == "torque" else p.T_pwm)
 
     @classmethod
     def extended(cls, p: PlantParameters = NOMINAL, resonance: Resonance | None = None) -> "Actuator":
         """The extended model: nominal plus the IdHFDyn (the paper's values unless given)."""
-        return cls(u_max=p.u_max, T_pwm=p.T_pwm,
-                   resonance=resonance or Resonance(p.omega_I, p.d_I, p.k_I))
+        return cls.nominal(p).with_(resonance=resonance or Resonance(p.omega_I, p.d_I, p.k_I))
 
 
 def resonance_tf(r: Resonance) -> ct.TransferFunction:

@@ -11,7 +11,7 @@ Examples
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import control as ct
 
@@ -30,15 +30,21 @@ class Plant:
     ----------
     params : physical parameters (SI), see :mod:`pendcon_course.parameters`.
     config : ``"double"``, ``"bar"`` or ``"spring"`` (see :mod:`pendcon_course.mechanics`).
-    actuator : the chain u -> limit -> PWM -> extensions (see :mod:`pendcon_course.actuator`).
+    actuator : the chain u -> limit -> PWM -> extensions (see :mod:`pendcon_course.actuator`); default
+        (``None``): ``Actuator.nominal(params)``, the rig's own limit and PWM lag (none on a
+        torque-input rig).
     friction : Coulomb and viscous friction on (simulation only; linear models are frictionless
         unless ``viscous=True`` is asked of :meth:`linear`).
     """
 
     params: PlantParameters = NOMINAL
     config: str = "double"
-    actuator: Actuator = field(default_factory=Actuator.nominal)
+    actuator: Actuator | None = None
     friction: bool = True
+
+    def __post_init__(self):
+        if self.actuator is None:
+            object.__setattr__(self, "actuator", Actuator.nominal(self.params))
 
     @classmethod
     def nominal(cls, config: str = "double", params: PlantParameters = NOMINAL) -> "Plant":

@@ -1,17 +1,18 @@
 """A slow, tight reference for the simulator: ``scipy.integrate.solve_ivp`` on the same loop.
 
-It shares no code with the compiled kernel: the mechanics come from the numpy functions of
-:mod:`pendcon_course.mechanics` (the paper's M, C, g written out as matrices), the actuator chain from
+It shares no code with the compiled kernel: the mechanics come from the sympy derivation of
+:mod:`pendcon_course.symbolic` (Euler-Lagrange from the energies, rotors and the D2 torque included;
+not :mod:`pendcon_course.equations`, which the kernel uses), the actuator chain from
 :func:`pendcon_course.actuator.chain_lti`. Used by the tests and the benchmark only. Continuous
-controllers and open-loop inputs, no delay, no quantisation.
+controllers and open-loop inputs (``u`` and ``u2`` zero-order held), no delay, no quantisation.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import mechanics as mech
 from .actuator import chain_lti
+from .symbolic import numeric_rhs
 from .mechanics import EQUILIBRIA, equilibrium_state, n_dof
 from .plant import Plant
 
@@ -20,11 +21,12 @@ __all__ = ["reference_simulate"]
 
 def reference_simulate(plant: Plant, t_eval, *, controller=None, u=None, sample_time=None,
                        disturbance: float = 0.0, x0=None, equilibrium="up-up", rtol=1e-10,
-                       atol=1e-12, method="Radau"):
+                       atol=1e-12, method="Radau", u2=None):
     """Mechanical states at ``t_eval`` for a continuous controller (u = K y) or a ZOH input ``u``.
 
     A ZOH input is integrated sample by sample (the integrator restarts at every jump), so the
-    reference is not smeared by the discontinuities. Returns an array (len(t_eval), n_mech).
+    reference is not smeared by the discontinuities. ``u2`` [N m]: the known torque at D2, one value
+    per sample (open loop only). Returns an array (len(t_eval), n_mech).
     """
     if plant.actuator.delay:
         raise ValueError("reference_simulate: no delay support (it is the simulator that has one)")
@@ -43,7 +45,9 @@ def reference_simulate(plant: Plant, t_eval, *, controller=None, u=None, sample_
     else:
         nk = 0
 
-    def f(t, X, u_const):
+    p, cfg, fric = plant.params, plant.config, plant.friction
+
+    def f(t, X, u_const, u2_const=0.0):
         xm, xk, xa = X[:nm], X[nm:nm + nk], X[nm + nk:]
         y = np.array([xm[2] - xm[0], xm[0]]) - y0
         if controller is not None:
@@ -54,7 +58,7 @@ def reference_simulate(plant: Plant, t_eval, *, controller=None, u=None, sample_
         us = min(max(uc, -umax), umax)
         ueff = float((Ca @ xa)[0] + Da[0, 0] * us)
         dxa = Aa @ xa + Ba[:, 0] * us
-        dxm = mech.rhs(xm, plant.params.k * ueff, plant.params, plant.config, plant.friction)
+        dxm = numeric_rhs(xm, p.k * ueff, p, cfg, u2=u2_const, friction_on=fric)
         return np.concatenate([dxm, dxk, dxa])
 
     X0 = np.concatenate([np.asarray(x0, float), np.zeros(nk + chain.nstates)])
@@ -65,12 +69,13 @@ def reference_simulate(plant: Plant, t_eval, *, controller=None, u=None, sample_
         return sol.y[:nm].T
     out = np.zeros((t_eval.size, nm))
     u = np.asarray(u, float)
+    u2 = np.zeros_like(u) if u2 is None else np.broadcast_to(np.asarray(u2, float), u.shape)
     X = X0
-    for j, uj in enumerate(u):
+    for j, (uj, u2j) in enumerate(zip(u, u2)):
         t0, t1 = j * sample_time, (j + 1) * sample_time
         mask = (t_eval >= t0 - 1e-12) & (t_eval < t1 - 1e-12)
-        sol = solve_ivp(f, (t0, t1), X, method=method, rtol=rtol, atol=atol, args=(float(uj),),
-                        dense_output=True)
+        sol = solve_ivp(f, (t0, t1), X, method=method, rtol=rtol, atol=atol,
+                        args=(float(uj), float(u2j)), dense_output=True)
         if mask.any():
             out[mask] = sol.sol(t_eval[mask])[:nm].T
         X = sol.y[:, -1]

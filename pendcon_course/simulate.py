@@ -26,6 +26,7 @@ import control as ct
 import numpy as np
 
 from . import _kernel
+from . import equations
 from .actuator import chain_matrices
 from .mechanics import EQUILIBRIA, V_EPS, equilibrium_state, n_dof
 from .plant import Plant
@@ -48,9 +49,11 @@ class SimResult:
     u_eff: np.ndarray       # [V] at the end of the actuator chain (torque = k u_eff)
     i: np.ndarray           # [A] motor current k_i u_eff
     x: np.ndarray           # mechanical state (phi, phi_dot, psi, psi_dot[, z, z_dot]) [rad, rad/s, m]
-    y_meas: np.ndarray      # (delta, phi) as the controller saw them (quantised, noisy), absolute [rad]
+    y_meas: np.ndarray      # (delta, phi) as the encoders read them (true + offset, noise and
+                            # quantisation when asked for), absolute [rad]: what the controller saw
     h: float                # integration step used [s]
     aborted: bool = False   # the run stopped because |phi - pi| exceeded abort_angle
+    u2: np.ndarray | None = None  # [N m] known torque at D2 (zeros if none was given)
 
     @property
     def phi(self):
@@ -68,28 +71,20 @@ class SimResult:
         return self.x[:, 2] - self.x[:, 0]
 
     @property
+    def phi_meas(self):
+        """phi as the encoder reads it [rad]: true + the plant's offset_phi (quantised and noisy only
+        if the simulation was asked for that)."""
+        return self.y_meas[:, 1]
+
+    @property
+    def delta_meas(self):
+        """delta as the joint encoder reads it [rad]: true + offset_delta (see :attr:`phi_meas`)."""
+        return self.y_meas[:, 0]
+
+    @property
     def z(self):
         """Spring deflection [m] (zeros without the spring)."""
         return self.x[:, 4] if self.x.shape[1] > 4 else np.zeros_like(self.t)
-
-
-def _pack_params(plant: Plant) -> np.ndarray:
-    p, cfg = plant.params, plant.config
-    prm = np.zeros(_kernel.N_PRM)
-    prm[_kernel.P_J1] = p.J1(cfg)
-    prm[_kernel.P_J2] = p.J2
-    prm[_kernel.P_B] = p.b
-    prm[_kernel.P_A1] = p.a1
-    prm[_kernel.P_A2] = p.a2
-    prm[_kernel.P_M0L0] = p.m0 * p.L0
-    prm[_kernel.P_M0] = p.m0
-    prm[_kernel.P_C] = p.c
-    prm[_kernel.P_RPC], prm[_kernel.P_RPV] = p.r_phi_c, p.r_phi_v
-    prm[_kernel.P_RSC], prm[_kernel.P_RSV] = p.r_psi_c, p.r_psi_v
-    prm[_kernel.P_VEPS] = V_EPS
-    prm[_kernel.P_K] = p.k
-    prm[_kernel.P_KI] = p.k_i
-    return prm
 
 
 def _check_controller(K) -> ct.StateSpace:
@@ -114,8 +109,9 @@ def _spectral_radius(plant: Plant, K, equilibrium: str) -> float:
     rho = [np.max(np.abs(np.linalg.eigvals(Aa))) if Aa.size else 0.0]
     # friction's regularised Coulomb term: r_c / V_EPS over the smallest inertia
     p = plant.params
-    rho.append(max(p.r_phi_c, p.r_psi_c) / V_EPS / min(p.J2, p.J1(plant.config)) if plant.friction
-               else 0.0)
+    prm = equations.pack(p, plant.config)
+    rho.append(max(p.r_phi_c, p.r_psi_c) / V_EPS / min(prm[equations.P_M11], prm[equations.P_M22])
+               if plant.friction else 0.0)
     if K is not None and K.isctime() and K.nstates:
         rho.append(np.max(np.abs(np.linalg.eigvals(K.A))))
         try:
@@ -172,9 +168,9 @@ class Simulator:
         self.y0 = np.asarray(y0, dtype=float)
         Aa, Ba, Ca, Da = chain_matrices(plant.actuator.with_(delay=0.0))
         self.na = Aa.shape[0]
-        self.Aa = np.ascontiguousarray(Aa).reshape(self.na, self.na)
-        self.Ba = np.ascontiguousarray(Ba).reshape(-1)
-        self.Ca = np.ascontiguousarray(Ca).reshape(-1)
+        self.Aa = np.ascontiguousarray(Aa, dtype=float).reshape(self.na, self.na)
+        self.Ba = np.ascontiguousarray(Ba, dtype=float).reshape(self.na, 1)
+        self.Ca = np.ascontiguousarray(Ca, dtype=float).reshape(1, self.na)
         self.Da = float(Da.ravel()[0])
         K = self.K
         if K is None:
@@ -201,20 +197,19 @@ class Simulator:
         self.k_every = (int(round(K.dt / self.ts)) * self.steps_per_sample
                         if self.mode == _kernel.MODE_DISC else 1)
         self.X = np.concatenate([x0, np.zeros(nk + self.na)])
-        self.prm = _pack_params(plant)
+        self.prm = equations.pack(plant.params, plant.config, plant.friction)
         self.u_max = np.inf if plant.actuator.u_max is None else float(plant.actuator.u_max)
         self.qres = plant.params.encoder_resolution if quantize else 0.0
         self.noise_std = float(noise_std)
         self.rng = np.random.default_rng(seed)
         self.abort_angle = 0.0 if abort_angle is None else float(abort_angle)
         self.n = 0                       # samples run so far
-        # input, disturbance and jitter per sample, saturated input per step: buffers grown by
-        # doubling (the rig advances one sample at a time; appending would copy them every sample)
+        # the sampled signals (u, d, u2, noise; _kernel.S_*) per sample and the saturated input per
+        # step: buffers grown by doubling (the rig advances one sample at a time; appending would copy
+        # them every sample)
         self._cap = 0
-        self._u, self._d = np.zeros(0), np.zeros(0)
-        self._noise, self._hist = np.zeros((0, 2)), np.zeros(0)
+        self._signals, self._hist = np.zeros((0, _kernel.N_S)), np.zeros(0)
         self.aborted = False
-
     @property
     def t(self) -> float:
         """Current time [s]."""
@@ -223,7 +218,7 @@ class Simulator:
     @property
     def u_all(self) -> np.ndarray:
         """Open-loop input per sample so far [V] (read-only view)."""
-        return self._u[:self.n]
+        return self._signals[:self.n, _kernel.S_U]
 
     def _reserve(self, n_samples: int) -> None:
         need = self.n + n_samples
@@ -231,10 +226,10 @@ class Simulator:
             return
         cap = max(need, 2 * self._cap, 64)
         sps = self.steps_per_sample
-        u, d, noise, hist = np.zeros(cap), np.zeros(cap), np.zeros((cap, 2)), np.zeros(cap * sps)
-        u[:self.n], d[:self.n], noise[:self.n] = self._u[:self.n], self._d[:self.n], self._noise[:self.n]
+        signals, hist = np.zeros((cap, _kernel.N_S)), np.zeros(cap * sps)
+        signals[:self.n] = self._signals[:self.n]
         hist[:self.n * sps] = self._hist[:self.n * sps]
-        self._u, self._d, self._noise, self._hist, self._cap = u, d, noise, hist, cap
+        self._signals, self._hist, self._cap = signals, hist, cap
 
     def preload(self, u_past) -> None:
         """Start from a past: ``u_past`` [V] becomes the input history of a fresh simulator (one value
@@ -244,15 +239,16 @@ class Simulator:
             raise ValueError("preload needs a fresh simulator (no samples run yet)")
         u_past = np.asarray(u_past, dtype=float).ravel()
         self._reserve(u_past.size)
-        self._u[:u_past.size] = u_past
+        self._signals[:u_past.size, _kernel.S_U] = u_past
         self.n = u_past.size
 
-    def run(self, n_samples: int, u=None, d=0.0) -> SimResult:
+    def run(self, n_samples: int, u=None, d=0.0, u2=0.0) -> SimResult:
         """Advance ``n_samples`` samples and return their log (one row per sample, before it).
 
-        ``u``: open-loop input per sample [V] (required without a controller, ignored with one);
-        ``d``: input disturbance [V], a number or one value per sample (closed loop only; in open
-        loop it is part of ``u``).
+        ``u``: open-loop input per sample [V, or N m on a torque-input rig] (required without a
+        controller, ignored with one); ``d``: input disturbance [V], a number or one value per sample
+        (closed loop only; in open loop it is part of ``u``); ``u2``: the known torque at D2 [N m], a
+        number or one value per sample (open and closed loop; no actuator chain: it is a torque).
         """
         n_samples = int(n_samples)
         if self.mode == _kernel.MODE_OPEN:
@@ -262,34 +258,51 @@ class Simulator:
         else:
             u = np.zeros(n_samples)
         d = np.broadcast_to(np.asarray(d, dtype=float), (n_samples,))
-        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(d))):
-            raise ValueError("u and d must be finite numbers (NaN or inf found)")
+        u2 = np.broadcast_to(np.asarray(u2, dtype=float), (n_samples,))
+        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(d)) and np.all(np.isfinite(u2))):
+            raise ValueError("u, d and u2 must be finite numbers (NaN or inf found)")
         self._reserve(n_samples)
         k0, k1 = self.n, self.n + n_samples
-        self._u[k0:k1], self._d[k0:k1] = u, d
+        sg = self._signals
+        sg[k0:k1, _kernel.S_U], sg[k0:k1, _kernel.S_D], sg[k0:k1, _kernel.S_U2] = u, d, u2
         if self.noise_std > 0:
-            self._noise[k0:k1] = self.rng.normal(0.0, self.noise_std, (n_samples, 2))
+            sg[k0:k1, _kernel.S_N_DELTA:_kernel.S_N_PHI + 1] = self.rng.normal(
+                0.0, self.noise_std, (n_samples, 2))
         n_steps = n_samples * self.steps_per_sample
         log_t = np.zeros(n_samples)
         log_x = np.zeros((n_samples, self.nm))
-        log_sig = np.zeros((n_samples, 5))
-        hist_pos = k0 * self.steps_per_sample
-        noise_arr = self._noise[:k1] if self.noise_std > 0 else np.zeros((0, 2))
-        rows, _, aborted = _kernel.run(
-            self.X, self.t, n_steps, self.h, self.steps_per_sample, self.nm, self.nk, self.na,
-            self.prm, self.plant.config == "spring", self.plant.friction, self.mode, self.Ak, self.Bk,
-            self.Ck, self.Dk, self.k_every, self.y0, self.Aa, self.Ba, self.Ca, self.Da, self._u[:k1],
-            self.ts, self._d[:k1], self.ts, self.u_max, float(self.plant.actuator.delay), self._hist,
-            hist_pos, self.mode == _kernel.MODE_CONT, self.qres, noise_arr, self.ts,
-            self.abort_angle, log_t, log_x, log_sig)
+        log_sig = np.zeros((n_samples, _kernel.N_G))
+        rows, aborted = _kernel.run(self.X, self.prm, self._int_settings(n_steps, k0),
+                                    self._float_settings(), (self.Ak, self.Bk, self.Ck, self.Dk),
+                                    (self.Aa, self.Ba, self.Ca), self.y0, sg[:k1], self._hist,
+                                    log_t, log_x, log_sig)
         self.n += rows if aborted else n_samples
         self.aborted = bool(aborted)
         s = log_sig[:rows]
         d_log = d[:rows] if self.mode != _kernel.MODE_OPEN else np.zeros(rows)
-        y_meas = np.column_stack([s[:, 3] + self.y0[0], s[:, 4] + self.y0[1]])
-        return SimResult(t=log_t[:rows], u=s[:, 0], d=d_log, u_sat=s[:, 1], u_eff=s[:, 2],
-                         i=self.plant.params.k_i * s[:, 2], x=log_x[:rows], y_meas=y_meas, h=self.h,
-                         aborted=self.aborted)
+        y_meas = np.column_stack([s[:, _kernel.G_Y_DELTA] + self.y0[0], s[:, _kernel.G_Y_PHI] + self.y0[1]])
+        return SimResult(t=log_t[:rows], u=s[:, _kernel.G_U_CMD], d=d_log, u_sat=s[:, _kernel.G_U_SAT],
+                         u_eff=s[:, _kernel.G_U_EFF], i=self.plant.params.k_i * s[:, _kernel.G_U_EFF],
+                         x=log_x[:rows], y_meas=y_meas, h=self.h, aborted=self.aborted,
+                         u2=u2[:rows].copy())
+
+    def _int_settings(self, n_steps: int, k0: int) -> np.ndarray:
+        li = np.zeros(_kernel.N_I, dtype=np.int64)
+        li[_kernel.I_NSTEPS], li[_kernel.I_LOG_EVERY] = n_steps, self.steps_per_sample
+        li[_kernel.I_NM], li[_kernel.I_NK], li[_kernel.I_NA] = self.nm, self.nk, self.na
+        li[_kernel.I_MODE], li[_kernel.I_K_EVERY] = self.mode, self.k_every
+        li[_kernel.I_HIST_POS] = k0 * self.steps_per_sample
+        li[_kernel.I_HIST_INTERP] = self.mode == _kernel.MODE_CONT
+        return li
+
+    def _float_settings(self) -> np.ndarray:
+        p = self.plant.params
+        lf = np.zeros(_kernel.N_F)
+        lf[_kernel.F_T0], lf[_kernel.F_H], lf[_kernel.F_TS] = self.t, self.h, self.ts
+        lf[_kernel.F_U_MAX], lf[_kernel.F_DELAY] = self.u_max, float(self.plant.actuator.delay)
+        lf[_kernel.F_QRES], lf[_kernel.F_ABORT], lf[_kernel.F_DA] = self.qres, self.abort_angle, self.Da
+        lf[_kernel.F_OFFSET_PHI], lf[_kernel.F_OFFSET_DELTA] = p.offset_phi, p.offset_delta
+        return lf
 
 
 def simulate(plant: Plant, *, u=None, sample_time: float = 1e-3, t_final: float | None = None,
