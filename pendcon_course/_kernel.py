@@ -70,12 +70,11 @@ def _row(t, ts, n):
 
 
 @njit(cache=True, inline="always")
-def _measure(X, lf, y0, now):
-    """What the encoders give the controller: (delta, phi) + offset + held noise, quantised, minus y0."""
+def _measure(X, lf, now):
+    """What the encoders read: (delta, phi) true + offset + held noise, quantised (absolute) [rad]."""
     q = lf[F_QRES]
-    ym0 = _quant(X[2] - X[0] + lf[F_OFFSET_DELTA] + now[S_N_DELTA], q) - y0[0]
-    ym1 = _quant(X[0] + lf[F_OFFSET_PHI] + now[S_N_PHI], q) - y0[1]
-    return ym0, ym1
+    return (_quant(X[2] - X[0] + lf[F_OFFSET_DELTA] + now[S_N_DELTA], q),
+            _quant(X[0] + lf[F_OFFSET_PHI] + now[S_N_PHI], q))
 
 
 @njit(cache=True, inline="always")
@@ -104,7 +103,7 @@ def _delayed(t, li, lf, hist, last, u_sat, u_del):
 @njit(cache=True)
 def _stage(t, X, prm, li, lf, ctrl, chain, y0, now, u_hold, u_del, hist, last, dX, sig):
     """One evaluation of the closed-loop right-hand side dX = f(t, X); sig = (u_cmd, u_sat, u_eff,
-    y_delta, y_phi).
+    delta and phi as measured, absolute).
 
     ``now``: the sampled signals' row at this step (constant over it: every sample time is a whole
     number of steps); ``u_del``: the delayed open-loop input, taken at the middle of the step (a jump
@@ -114,16 +113,17 @@ def _stage(t, X, prm, li, lf, ctrl, chain, y0, now, u_hold, u_del, hist, last, d
     nm, nk, na, mode = li[I_NM], li[I_NK], li[I_NA], li[I_MODE]
     Ak, Bk, Ck, Dk = ctrl
     Aa, Ba, Ca = chain
-    ym0, ym1 = _measure(X, lf, y0, now)
+    ym0, ym1 = _measure(X, lf, now)
+    e0, e1 = ym0 - y0[0], ym1 - y0[1]   # the controller's input y
     # controller
     if mode == MODE_OPEN:
         u_cmd = now[S_U]
     elif mode == MODE_CONT:
-        u_cmd = Dk[0, 0] * ym0 + Dk[0, 1] * ym1 + now[S_D]
+        u_cmd = Dk[0, 0] * e0 + Dk[0, 1] * e1 + now[S_D]
         for i in range(nk):
             u_cmd += Ck[0, i] * X[nm + i]
         for i in range(nk):
-            acc = Bk[i, 0] * ym0 + Bk[i, 1] * ym1
+            acc = Bk[i, 0] * e0 + Bk[i, 1] * e1
             for j in range(nk):
                 acc += Ak[i, j] * X[nm + j]
             dX[nm + i] = acc
@@ -157,12 +157,13 @@ def _discrete_update(X, li, lf, ctrl, y0, now, xk_new):
     """x[k+1] = Ak x[k] + Bk y[k] in place; returns u[k] = Ck x[k] + Dk y[k]."""
     nm, nk = li[I_NM], li[I_NK]
     Ak, Bk, Ck, Dk = ctrl
-    ym0, ym1 = _measure(X, lf, y0, now)
-    u = Dk[0, 0] * ym0 + Dk[0, 1] * ym1
+    ym0, ym1 = _measure(X, lf, now)
+    e0, e1 = ym0 - y0[0], ym1 - y0[1]
+    u = Dk[0, 0] * e0 + Dk[0, 1] * e1
     for i in range(nk):
         u += Ck[0, i] * X[nm + i]
     for i in range(nk):
-        acc = Bk[i, 0] * ym0 + Bk[i, 1] * ym1
+        acc = Bk[i, 0] * e0 + Bk[i, 1] * e1
         for j in range(nk):
             acc += Ak[i, j] * X[nm + j]
         xk_new[i] = acc

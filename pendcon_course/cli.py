@@ -64,19 +64,21 @@ def _simulate(args) -> int:
     from . import dataio
 
     rec = dataio.load(args.input)  # validate before the heavy imports: bad input fails fast
+    from . import parameters
     from .extension import identified_resonance
     from .plant import Plant
-    from .simulate import simulate
+    from .simulate import simulate_record
 
+    params = parameters.NOMINAL  # the active rig's parameters (looked up now, not at import)
     if args.model == "extended":
-        plant = Plant.extended(resonance=identified_resonance()[0])
+        plant = Plant.extended(params=params, resonance=identified_resonance()[0])
     else:
-        plant = Plant.nominal()
+        plant = Plant.nominal(params=params)
     if args.no_limits:
         plant = plant.with_(u_max=None)
-    res = simulate(plant, u=rec.u, sample_time=rec.sample_time, equilibrium=rec.equilibrium)
-    out = dataio.Record(dict(rec.meta), {"t": rec.t, "u": rec.u, "phi": res.phi, "delta": res.delta},
-                        args.output)
+    res = simulate_record(plant, rec)
+    out = dataio.Record(dict(rec.meta), {"t": rec.t, "u": rec.u, "phi": res.phi_meas,
+                                         "delta": res.delta_meas}, args.output)
     try:
         dataio.save(args.output, out)
     except OSError as exc:

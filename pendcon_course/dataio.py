@@ -25,13 +25,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["DataError", "Record", "load", "save", "EXPERIMENTS", "EQUILIBRIA", "REQUIRED_COLUMNS",
-           "OPTIONAL_COLUMNS", "FORMAT_VERSION"]
+           "OPTIONAL_COLUMNS", "FORMAT_VERSION", "STARTS"]
 
 FORMAT_VERSION = "1"
 EXPERIMENTS = ("step", "sine", "chirp", "closed_loop", "free")
 EQUILIBRIA = ("down-down", "up-up", "down-up", "up-down")
 REQUIRED_COLUMNS = ("t", "u", "phi", "delta")
-OPTIONAL_COLUMNS = ("psi", "z", "i", "d")
+OPTIONAL_COLUMNS = ("psi", "z", "i", "d", "u2")
+"""``u2``: a known torque at D2 [N m] (a motor at the elbow), acting on delta = psi - phi."""
+STARTS = ("rest", "measured")
+"""``# start:``: ``rest`` (default) begins at rest in ``equilibrium``; ``measured`` begins wherever the
+first samples are, possibly moving (every simulation starts from the state estimated from them)."""
 JITTER = 1e-6
 """Largest relative deviation of a time step from sample_time (CONTRACT)."""
 
@@ -67,6 +71,16 @@ class Record:
     def delta(self) -> np.ndarray:
         """Relative angle psi - phi [rad]."""
         return self.columns["delta"]
+
+    @property
+    def u2(self) -> np.ndarray:
+        """Known torque at D2 [N m]: the ``u2`` column, zeros without one."""
+        return self.columns["u2"] if "u2" in self.columns else np.zeros_like(self.t)
+
+    @property
+    def start(self) -> str:
+        """``rest`` (the default) or ``measured`` (``# start:``)."""
+        return self.meta.get("start", "rest")
 
     @property
     def sample_time(self) -> float:
@@ -162,6 +176,12 @@ def _typed_meta(path, meta, metaline):
     elif "frequency" in meta:
         typed["frequency"] = _number(path, metaline["frequency"], "frequency", meta["frequency"],
                                      positive=True)
+    if "start" in meta:
+        start = meta["start"].split()[0] if meta["start"].split() else ""
+        if start not in STARTS:
+            _fail(path, f"unknown start {meta['start']!r}: use one of {', '.join(STARTS)}",
+                  metaline["start"])
+        typed["start"] = start
     if exp == "closed_loop":
         ctrl = need("controller").strip()
         if not ctrl:

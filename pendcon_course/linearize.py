@@ -5,7 +5,9 @@ At an equilibrium q* (q' = 0) the Coriolis terms are quadratic in the rates and 
     M(q*) dq'' + F dq' + K dq = (0, k, 0)^T u,      K = dg/dq (q*),   F = viscous friction (optional)
 
 with ``u`` the amplifier input voltage [V] and ``k`` = c_a k_i [N m/V] (the torque k u; no PWM lag, no
-extension: those live in :mod:`pendcon_course.actuator`). States are deviations from the equilibrium,
+extension: those live in :mod:`pendcon_course.actuator`); on a torque-input rig ``u`` is the torque
+[N m] and k = 1. M(q*) includes the rotor inertias of geared motors (constant terms, see
+:mod:`pendcon_course.equations`); encoder offsets do not enter (states are deviations). States are deviations from the equilibrium,
 ordered (phi, phi_dot, psi, psi_dot[, z, z_dot]) as in :mod:`pendcon_course.mechanics`; outputs are
 the measured ``delta`` = psi - phi and ``phi`` (both deviations) [rad]. Coulomb friction is not
 linearisable and is left out; viscous friction is included only on request (the paper's transfer

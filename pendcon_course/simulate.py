@@ -31,7 +31,8 @@ from .actuator import chain_matrices
 from .mechanics import EQUILIBRIA, V_EPS, equilibrium_state, n_dof
 from .plant import Plant
 
-__all__ = ["SimResult", "Simulator", "simulate", "H_MAX"]
+__all__ = ["SimResult", "Simulator", "simulate", "simulate_record", "start_state", "H_MAX",
+           "START_WINDOW", "START_MIN_SAMPLES"]
 
 H_MAX = 1.0e-4
 """Largest integration step [s]; the step is smaller when the loop's linear part is faster (see
@@ -280,7 +281,7 @@ class Simulator:
         self.aborted = bool(aborted)
         s = log_sig[:rows]
         d_log = d[:rows] if self.mode != _kernel.MODE_OPEN else np.zeros(rows)
-        y_meas = np.column_stack([s[:, _kernel.G_Y_DELTA] + self.y0[0], s[:, _kernel.G_Y_PHI] + self.y0[1]])
+        y_meas = s[:, [_kernel.G_Y_DELTA, _kernel.G_Y_PHI]]
         return SimResult(t=log_t[:rows], u=s[:, _kernel.G_U_CMD], d=d_log, u_sat=s[:, _kernel.G_U_SAT],
                          u_eff=s[:, _kernel.G_U_EFF], i=self.plant.params.k_i * s[:, _kernel.G_U_EFF],
                          x=log_x[:rows], y_meas=y_meas, h=self.h, aborted=self.aborted,
@@ -308,13 +309,13 @@ class Simulator:
 def simulate(plant: Plant, *, u=None, sample_time: float = 1e-3, t_final: float | None = None,
              controller=None, disturbance=0.0, x0=None, equilibrium: str | None = None, y0=None,
              quantize: bool = False, noise_std: float = 0.0, seed=None, h: float | None = None,
-             abort_angle: float | None = None) -> SimResult:
+             abort_angle: float | None = None, u2=0.0) -> SimResult:
     """Simulate an experiment from rest (or ``x0``); one log row per ``sample_time``.
 
     Open loop: give ``u`` (one value per sample, zero-order hold); the run lasts ``len(u)`` samples.
     Closed loop: give ``controller`` (u = K y) and ``t_final`` [s]; ``disturbance`` [V] is a number
-    or one value per sample. ``equilibrium`` defaults to ``"down-down"`` in open loop and ``"up-up"``
-    with a controller.
+    or one value per sample. ``u2`` [N m]: the known torque at D2, a number or one value per sample.
+    ``equilibrium`` defaults to ``"down-down"`` in open loop and ``"up-up"`` with a controller.
     """
     if equilibrium is None:
         equilibrium = "down-down" if controller is None else "up-up"
@@ -324,8 +325,88 @@ def simulate(plant: Plant, *, u=None, sample_time: float = 1e-3, t_final: float 
         if u is None:
             raise ValueError("simulate: give u (open loop) or a controller (closed loop)")
         u = np.asarray(u, dtype=float).ravel()
-        return sim.run(u.size, u=u)
+        return sim.run(u.size, u=u, u2=u2)
     if t_final is None:
         raise ValueError("simulate: a closed-loop run needs t_final [s]")
     n = int(round(t_final / sample_time))
-    return sim.run(n, d=disturbance)
+    return sim.run(n, d=disturbance, u2=u2)
+
+
+START_WINDOW = 0.02
+"""[s] Length of the start of a record (``# start: measured``) whose samples give the initial rates."""
+START_MIN_SAMPLES = 5
+"""At least this many samples enter the initial-rate fit (more than the window when it is short)."""
+
+
+def _rate_at_start(t, y) -> float:
+    """dy/dt at t[0] from a least-squares polynomial of degree min(2, len - 1) over (t, y)."""
+    if y.size < 2:
+        return 0.0
+    tau = t - t[0]
+    deg = min(2, y.size - 1)
+    V = np.vander(tau / tau[-1], deg + 1, increasing=True)   # scaled: well conditioned
+    c = np.linalg.lstsq(V, y, rcond=None)[0]
+    return float(c[1] / tau[-1])
+
+
+def start_state(record, params=None, config: str = "double") -> np.ndarray:
+    """The mechanical state a record begins in (true angles: the encoder offsets taken off).
+
+    ``# start: rest`` (the default): at rest in the record's ``equilibrium``.
+    ``# start: measured``: the angles phi, psi = phi + delta of the first sample minus the offsets
+    ``params.offset_phi``, ``params.offset_delta``; the rates phi_dot, psi_dot are the slope at the first
+    sample of a quadratic least-squares fit to the first :data:`START_WINDOW` = 20 ms of phi and psi
+    (at least :data:`START_MIN_SAMPLES` = 5 samples, fewer only if the record is shorter; a linear fit
+    with 2 samples, zero with 1). With the spring, z and z_dot the same way from a ``z`` column
+    (0 without one). Returns (phi, phi_dot, psi, psi_dot[, z, z_dot]) [rad, rad/s, m, m/s].
+    """
+    from .parameters import NOMINAL
+
+    p = NOMINAL if params is None else params
+    x = equilibrium_state(record.equilibrium, config)
+    if record.start != "measured":
+        return x
+    ts = record.sample_time
+    n = min(len(record), max(START_MIN_SAMPLES, int(np.floor(START_WINDOW / ts + 1e-9)) + 1))
+    t = np.asarray(record.t[:n], float)
+    phi = np.asarray(record.phi[:n], float) - p.offset_phi
+    psi = phi + np.asarray(record.delta[:n], float) - p.offset_delta
+    x[0], x[1], x[2], x[3] = phi[0], _rate_at_start(t, phi), psi[0], _rate_at_start(t, psi)
+    if x.size == 6 and "z" in record.columns:
+        z = np.asarray(record.columns["z"][:n], float)
+        x[4], x[5] = z[0], _rate_at_start(t, z)
+    return x
+
+
+def simulate_record(plant: Plant, record, **kwargs) -> SimResult:
+    """Simulate a recorded experiment: the one way every command and notebook replays a record.
+
+    The plant is driven open loop by the record's ``u`` (and ``u2``) columns, zero-order held at its
+    ``sample_time``, from :func:`start_state` (rest in its ``equilibrium``, or its measured start);
+    one result row per record row. The simulated encoder readings ``phi_meas``, ``delta_meas`` (and
+    ``y_meas``) carry the plant's encoder offsets (measured = true + offset), so they compare directly
+    with ``record.phi``, ``record.delta``; ``phi``, ``delta``, ``x`` are the true angles.
+
+    ``kwargs`` go to :func:`simulate` (e.g. ``x0`` to override the start, ``h``, ``quantize``,
+    ``noise_std``, ``seed``, ``abort_angle``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pendcon_course.dataio import Record
+    >>> from pendcon_course.plant import Plant
+    >>> rec = Record({"experiment": "free", "equilibrium": "down-down", "sample_time": 1e-3,
+    ...               "start": "measured"}, {"t": np.arange(50) * 1e-3, "u": np.zeros(50),
+    ...               "phi": 0.1 + 0.5 * np.arange(50) * 1e-3, "delta": np.zeros(50)})
+    >>> r = simulate_record(Plant(), rec)
+    >>> round(float(r.x[0, 1]), 6), round(float(r.phi_meas[0]), 6)     # phi_dot, phi at t = 0
+    (0.5, 0.1)
+    """
+    if record.sample_time <= 0 or len(record) < 1:
+        raise ValueError(f"{record.path}: nothing to simulate (no samples)")
+    kw = dict(kwargs)
+    x0 = kw.pop("x0", None)
+    if x0 is None:
+        x0 = start_state(record, plant.params, plant.config)
+    return simulate(plant, u=np.asarray(record.u, float), u2=np.asarray(record.u2, float),
+                    sample_time=record.sample_time, equilibrium=record.equilibrium, x0=x0, **kw)

@@ -144,3 +144,30 @@ def test_one_row_is_enough_in_a_file_marked_incomplete(tmp_path):
 
 def test_missing_file(tmp_path):
     _refused(tmp_path / "nope.csv", "no such file")
+
+
+def test_u2_column_and_start_key(tmp_path):
+    text = ("# pendcon-data: 1\n# experiment: free\n# equilibrium: down-down\n# sample_time: 0.001\n"
+            "# start: measured\nt,u,phi,delta,u2\n0,0,0.3,0,0.01\n0.001,0,0.31,0,-0.02\n")
+    rec = load(_write(tmp_path, text))
+    assert rec.start == "measured" and rec.meta["start"] == "measured"
+    np.testing.assert_array_equal(rec.u2, [0.01, -0.02])
+    p = tmp_path / "back.csv"
+    save(p, rec)
+    back = load(p)
+    assert list(back.columns) == ["t", "u", "phi", "delta", "u2"] and back.start == "measured"
+    np.testing.assert_array_equal(back.u2, rec.u2)
+    # without the key and the column: at rest, no torque at D2
+    plain = load(_write(tmp_path, HEAD + GOOD_ROWS, name="plain.csv"))
+    assert plain.start == "rest" and "start" not in plain.meta
+    np.testing.assert_array_equal(plain.u2, np.zeros(3))
+
+
+def test_bad_start_and_u2_are_refused(tmp_path):
+    _refused(_write(tmp_path, HEAD + "# start: moving\n" + GOOD_ROWS), "unknown start 'moving'",
+             "rest, measured", line=6)
+    _refused(_write(tmp_path, HEAD + "# start:\n" + GOOD_ROWS, name="e.csv"), "unknown start", line=6)
+    bad = HEAD + "t,u,phi,delta,u2\n0,1,0,0,0\n0.001,1,0,0,nan\n"
+    _refused(_write(tmp_path, bad, name="n.csv"), "column 'u2' is nan", line=8)
+    bad = HEAD + "t,u,phi,delta,u2\n0,1,0,0,0\n0.001,1,0,0,1e999\n"
+    _refused(_write(tmp_path, bad, name="i.csv"), "column 'u2'", line=8)

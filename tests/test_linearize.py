@@ -70,3 +70,39 @@ def test_spring_adds_an_oscillatory_pair():
     poles = up_up(config="spring").poles()
     osc = poles[np.abs(poles.imag) > 1e-6]
     assert osc.size == 2 and np.allclose(osc.real, 0, atol=1e-9)
+
+
+@pytest.mark.parametrize("config", mech.CONFIGURATIONS)
+@pytest.mark.parametrize("input_", ["voltage", "torque"])
+def test_linearisation_with_rotors_matches_finite_differences_of_the_sympy_model(config, input_):
+    """Random rigs with geared rotors (and torque-input rigs: B is per N m) at every equilibrium,
+    against central differences of the sympy-derived right-hand side (not the compiled one)."""
+    from pendcon_course.symbolic import numeric_rhs
+    from tests.model_draws import random_rig
+    rng = np.random.default_rng(17)
+    for _ in range(2):
+        p = random_rig(rng, input=input_)
+        for eq in mech.EQUILIBRIA:
+            g = linear_model(eq, p, config, viscous=True)
+            pc = p.with_(r_phi_c=0.0, r_psi_c=0.0)
+            x0 = mech.equilibrium_state(eq, config)
+            n, eps = x0.size, 1e-6
+            A = np.column_stack([(numeric_rhs(x0 + eps * e, 0.0, pc, config)
+                                  - numeric_rhs(x0 - eps * e, 0.0, pc, config)) / (2 * eps)
+                                 for e in np.eye(n)])
+            B = (numeric_rhs(x0, eps, pc, config) - numeric_rhs(x0, -eps, pc, config)) / (2 * eps) * p.k
+            np.testing.assert_allclose(g.A, A, rtol=1e-6, atol=1e-6)
+            np.testing.assert_allclose(g.B.ravel(), B, rtol=1e-6, atol=1e-8)
+    assert p.k == (1.0 if input_ == "torque" else p.c_a * p.k_i)
+
+
+def test_rotors_slow_the_unstable_poles_as_the_closed_form_says():
+    """At up-up, frictionless: det(M s^2 + K) = 0 with the rotor terms in M (closed form as above)."""
+    p = NOMINAL.with_(J_rotor1=2e-6, gear1=30.0, J_rotor2=1e-6, gear2=-20.0)
+    r11, r12, r22 = p.rotor_inertias
+    m11, m22, m12 = p.J1() + r11, p.J2 + r22, p.b + r12
+    c2, c1, c0 = m11 * m22 - m12 ** 2, -(p.a1 * m22 + p.a2 * m11), p.a1 * p.a2
+    w = np.sqrt(np.sort(np.roots([c2, c1, c0]).real))
+    pz = pole_zero_structure(p)
+    assert (pz.omega_1, pz.omega_2) == pytest.approx(tuple(w), rel=1e-9)
+    assert pz.omega_1 < pole_zero_structure().omega_1
