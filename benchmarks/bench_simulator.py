@@ -5,7 +5,12 @@ the +-10 V limit, and a pole-placement controller (lambda = 0.5, gamma = 0.05) r
 disturbance from an initial offset (the limit is hit). Accuracy of both is measured against the same
 tight reference (solve_ivp DOP853, rtol 1e-10) over the same run.
 
-Run: ``.venv/bin/python benchmarks/bench_simulator.py`` (about two minutes). Results go in README.md.
+The mechanics in every route are the same equations: the kernel's (``pendcon_course.equations``),
+python-control's through ``mechanics.rhs`` (a wrapper of the same compiled function), and the
+reference's from the sympy derivation (``pendcon_course.symbolic``).
+
+Run: ``.venv/bin/python benchmarks/bench_simulator.py`` (about two minutes on a quiet machine).
+Results go in docs/benchmarks.md.
 """
 from __future__ import annotations
 
@@ -49,14 +54,16 @@ def main(t_final: float = 10.0) -> None:
     plant = Plant.extended()
     # warm-up (numba compiles once, cached on disk afterwards)
     simulate(plant, controller=K, t_final=0.1, sample_time=1e-3, x0=X0, disturbance=D)
-    runs = []
+    runs, cpu = [], []
     for _ in range(5):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r30 = simulate(plant, controller=K, t_final=30.0, sample_time=1e-3, x0=X0, disturbance=D)
         runs.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     t30 = float(np.median(runs))
     print(f"ours: 30 s closed loop (IdHFDyn, limit, friction): median {t30:.3f} s over 5 runs "
-          f"= {30.0 / t30:.0f}x real time (step {r30.h * 1e6:.0f} us)")
+          f"= {30.0 / t30:.0f}x real time (step {r30.h * 1e6:.0f} us); CPU time median "
+          f"{float(np.median(cpu)):.3f} s; load average {os.getloadavg()[0]:.1f}")
 
     t0 = time.perf_counter()
     r = simulate(plant, controller=K, t_final=t_final, sample_time=1e-3, x0=X0, disturbance=D)

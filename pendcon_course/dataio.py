@@ -4,6 +4,11 @@ Every command and notebook reads data through :func:`load`; anything it cannot u
 :class:`DataError` whose message is one line naming the file, the line number where known, and what is
 wrong. Nothing is guessed silently.
 
+Optional columns: ``psi``, ``z``, ``i``, ``d`` and ``u2`` (a known torque at D2 [N m]). The key
+``# start: rest|measured`` says where a record begins (``rest``, the default: at rest in its
+equilibrium; ``measured``: wherever its first samples are; :func:`pendcon_course.simulate.start_state`
+turns that into a state).
+
 Examples
 --------
 >>> import numpy as np, tempfile, os
@@ -59,7 +64,7 @@ class Record:
 
     @property
     def u(self) -> np.ndarray:
-        """Commanded amplifier input [V]."""
+        """Commanded amplifier input [V] (the torque at D1 [N m] on a torque-input rig)."""
         return self.columns["u"]
 
     @property

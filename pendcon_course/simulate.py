@@ -7,7 +7,12 @@ Signal flow (paper's conventions, CONTRACT's sign)::
 
 * ``u`` is the commanded amplifier input [V] (what the CSV's ``u`` column holds, d included),
 * ``d`` the known injected input disturbance [V] (the paper's 6 V),
-* ``i`` the motor current k_i u_eff [A].
+* ``i`` the motor current k_i u_eff [A],
+* ``u2`` a known torque at D2 [N m] (a motor at the elbow; no actuator chain),
+* encoder readings are true angles + the plant's encoder offsets (``SimResult.phi_meas``).
+
+A recorded experiment is replayed with :func:`simulate_record` (its u, u2, sample time and start
+state: at rest, or the measured start of ``# start: measured``, see :func:`start_state`).
 
 Examples
 --------
