@@ -123,7 +123,7 @@ def test_simulate_record_replays_a_moving_record_with_u2_and_offsets():
 
 
 @pytest.mark.parametrize("config", ["double", "spring"])
-def test_rotors_u2_and_torque_input_match_the_sympy_reference(config):
+def test_rotors_and_u2_match_the_sympy_reference(config):
     rng = np.random.default_rng(3 if config == "double" else 4)
     p = random_rig(rng, input="voltage")
     plant = Plant.nominal(config=config, params=p)
@@ -165,3 +165,19 @@ def test_cli_simulate_uses_the_measured_start_u2_and_offsets(tmp_path, monkeypat
     np.testing.assert_allclose(got.delta, want.delta_meas, atol=1e-11)
     assert got.phi[0] == pytest.approx(0.5, abs=1e-12)         # the measured start, offset included
     assert want.x[0, 1] == pytest.approx(1.2, rel=1e-9)
+
+
+def test_a_controller_sees_the_encoder_offsets(state_feedback_controller):
+    """An offset is what the encoder adds: the closed loop with offsets is the loop without them whose
+    operating point y0 is shifted by -offset (exactly: same arithmetic in the kernel)."""
+    off = (3 * NOMINAL.encoder_resolution, -2 * NOMINAL.encoder_resolution)   # (phi, delta)
+    x0 = np.array([np.pi + 0.05, 0.0, np.pi + 0.02, 0.0])
+    with_off = Plant.nominal(params=NOMINAL.with_(offset_phi=off[0], offset_delta=off[1]))
+    a = simulate(with_off, controller=state_feedback_controller, t_final=0.5, x0=x0, y0=(0.0, np.pi))
+    b = simulate(Plant.nominal(), controller=state_feedback_controller, t_final=0.5, x0=x0,
+                 y0=(0.0 - off[1], np.pi - off[0]))
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.phi_meas, a.phi + off[0], atol=1e-15)
+    # and the offset matters: the loop settles elsewhere than without it
+    c = simulate(Plant.nominal(), controller=state_feedback_controller, t_final=0.5, x0=x0)
+    assert np.max(np.abs(a.phi - c.phi)) > 1e-4
