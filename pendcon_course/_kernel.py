@@ -119,9 +119,10 @@ def _stage(t, X, prm, li, lf, ctrl, chain, y0, now, u_hold, u_del, hist, last, d
     if mode == MODE_OPEN:
         u_cmd = now[S_U]
     elif mode == MODE_CONT:
-        u_cmd = Dk[0, 0] * e0 + Dk[0, 1] * e1 + now[S_D]
+        u_cmd = Dk[0, 0] * e0 + Dk[0, 1] * e1
         for i in range(nk):
             u_cmd += Ck[0, i] * X[nm + i]
+        u_cmd += now[S_D]
         for i in range(nk):
             acc = Bk[i, 0] * e0 + Bk[i, 1] * e1
             for j in range(nk):

@@ -118,8 +118,9 @@ def forces(x, tau1, tau2, prm):
     f1 = prm[P_RPC] * np.tanh(phid / veps) + prm[P_RPV] * phid
     f2 = prm[P_RSC] * np.tanh(dd / veps) + prm[P_RSV] * dd
     b = prm[P_B]
-    r_phi = tau1 - tau2 - f1 + f2 + b * sd * psid * psid - prm[P_A1] * np.sin(phi)
-    r_psi = tau2 - f2 - b * sd * phid * phid - prm[P_A2] * np.sin(psi)
+    # (the order of the terms is the original kernel's: the course's bundled logs regenerate bit for bit)
+    r_phi = b * sd * psid * psid - prm[P_A1] * np.sin(phi) + tau1 - (f1 - f2) - tau2
+    r_psi = -b * sd * phid * phid - prm[P_A2] * np.sin(psi) - f2 + tau2
     r_z = 0.0
     if prm[P_SPRING] > 0.0:
         r_z = -prm[P_M0L0] * np.sin(phi) * phid * phid - prm[P_C] * x[4]
@@ -130,20 +131,27 @@ def forces(x, tau1, tau2, prm):
 def deriv(x, tau1, tau2, prm, out):
     """Writes dx/dt of (phi, phid, psi, psid[, z, zd]) into ``out[0:4]`` (``out[0:6]`` with the spring).
 
-    Solves M q'' = r for q'': the z row is eliminated first (z'' = (r_z - M1z phi'') / Mzz), then the
-    2x2 system in (phi'', psi'') by Cramer's rule.
+    Solves M q'' = r for q'': the z row is eliminated first (z'' = (r_z + m0 L0 cos(phi) phi'') / m0),
+    then the 2x2 system in (phi'', psi'') by Cramer's rule. (Written in the original kernel's order of
+    operations, so that the course's rig, with no rotors, gives the same bits as before.)
     """
-    m11, m12, m22, m1z, mzz = mass(x, prm)
+    m11, m12, m22, _, _ = mass(x, prm)
     r_phi, r_psi, r_z = forces(x, tau1, tau2, prm)
-    m11e = m11 - m1z * m1z / mzz
-    r_phie = r_phi - m1z * r_z / mzz
-    det = m11e * m22 - m12 * m12
-    phidd = (m22 * r_phie - m12 * r_psi) / det
-    psidd = (m11e * r_psi - m12 * r_phie) / det
+    spring = prm[P_SPRING] > 0.0
+    if spring:
+        m0l0, m0 = prm[P_M0L0], prm[P_M0]
+        cphi = np.cos(x[0])
+        m11 = m11 - m0l0 * m0l0 * cphi * cphi / m0
+        r_phi = r_phi + m0l0 * cphi * r_z / m0
+    # M12^2 = (r12 + b cos(delta))^2 expanded: b^2 cos(delta)^2 exactly when r12 = 0
+    r12, b, cd = prm[P_M12], prm[P_B], np.cos(x[2] - x[0])
+    det = m11 * m22 - ((r12 + 2.0 * b * cd) * r12 + b * b * cd * cd)
+    psidd = (m11 * r_psi - m12 * r_phi) / det
+    phidd = (m22 * r_phi - m12 * r_psi) / det
     out[0] = x[1]
     out[1] = phidd
     out[2] = x[3]
     out[3] = psidd
-    if prm[P_SPRING] > 0.0:
+    if spring:
         out[4] = x[5]
-        out[5] = (r_z - m1z * phidd) / mzz
+        out[5] = (r_z + prm[P_M0L0] * np.cos(x[0]) * phidd) / prm[P_M0]
