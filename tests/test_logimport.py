@@ -69,6 +69,12 @@ def test_cli_import_writes_a_file_the_loader_accepts(tmp_path):
     assert np.allclose(rec.delta + np.pi, 0.05 * np.cos(5.0 * s) - 0.1 * np.sin(3.0 * s), atol=2e-4)
 
 
+def test_second_torque_column_is_held_like_the_first(tmp_path):
+    path = _log(tmp_path, ["0,0,0,0", "0.011,0,0,1", "0.019,0,0,2", "0.031,0,0,3"])
+    rec = import_log(path, ["t=t", "phi=x", "delta=y", "u=v", "u2=-0.5*v"], sample_time=0.01)
+    assert np.array_equal(rec.columns["u2"], [0.0, 0.0, -0.5, -1.0])  # grid 0, .01, .02, .03
+
+
 def test_affine_maps():
     cols = ["a", "b c"]
     m = parse_map("u=-a*2.5", cols)
