@@ -72,7 +72,8 @@ def test_cli_import_writes_a_file_the_loader_accepts(tmp_path):
 def test_second_torque_column_is_held_like_the_first(tmp_path):
     path = _log(tmp_path, ["0,0,0,0", "0.011,0,0,1", "0.019,0,0,2", "0.031,0,0,3"])
     rec = import_log(path, ["t=t", "phi=x", "delta=y", "u=v", "u2=-0.5*v"], sample_time=0.01)
-    assert np.array_equal(rec.columns["u2"], [0.0, 0.0, -0.5, -1.0])  # grid 0, .01, .02, .03
+    # grid 0, .01, .02, .03: the last logged command at or before each is v = 0, 0, 2, 2
+    assert np.array_equal(rec.columns["u2"], [0.0, 0.0, -1.0, -1.0])
 
 
 def test_affine_maps():
