@@ -41,6 +41,8 @@ class PlantParameters:
 
     Names follow Fig. 2.1 of the paper. Geometry: D1 is the motor axis, D2 the free joint at
     distance ``L`` from D1; S1, S2 are the centres of gravity at ``l1`` (from D1) and ``l2`` (from D2).
+    What real rigs add (geared rotors at D1 and D2, encoder zero offsets, a torque-commanded input)
+    defaults to values that change nothing on the course's rig; ``docs/model.md`` has the equations.
     """
 
     # --- pendulum 1 (T-shaped lower link, driven at D1) ---
