@@ -141,8 +141,8 @@ class Simulator:
         inputs (delta, phi) deviations from ``y0`` and output u (u = K y). Continuous (dt = 0) or
         discrete (its dt must be a whole multiple of ``sample_time``... or equal to it).
     x0 : initial mechanical state; default: at rest in ``equilibrium``.
-    y0 : operating point subtracted from (delta, phi) before the controller; default: the
-        equilibrium's.
+    y0 : operating point subtracted from the measured (delta, phi) (true + encoder offsets) before
+        the controller; default: the equilibrium's.
     quantize : encoder quantisation of what the controller sees (and of ``y_meas``).
     noise_std : standard deviation [rad] of white measurement noise added to what the controller sees,
         held over each sample.
