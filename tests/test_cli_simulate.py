@@ -58,6 +58,10 @@ def test_models_and_limits_differ_as_documented(step_file, tmp_path):
     ("# pendcon-data: 1\n# experiment: step\n# equilibrium: down-down\n# sample_time: 0.001\n"
      "# amplitude: 1\nt,u,phi\n0,0,0\n0.001,0,0\n", "missing column delta"),
     ("# pendcon-data: 1\n# experiment: walk\n", "unknown experiment 'walk'"),
+    ("# pendcon-data: 1\n# experiment: free\n# equilibrium: down-down\n# sample_time: 0.001\n"
+     "# start: swinging\nt,u,phi,delta\n0,0,0,0\n0.001,0,0,0\n", "unknown start 'swinging'"),
+    ("# pendcon-data: 1\n# experiment: free\n# equilibrium: down-down\n# sample_time: 0.001\n"
+     "t,u,phi,delta,u2\n0,0,0,0,0\n0.001,0,0,0,inf\n", "column 'u2' is inf"),
 ])
 def test_bad_input_exit_2_with_one_line(tmp_path, content, message):
     p = tmp_path / "bad.csv"
