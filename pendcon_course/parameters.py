@@ -65,21 +65,24 @@ class PlantParameters:
     u_max: float | None = _p(10.0, "V", "chosen: amplifier input limit, so the 6 V disturbance leaves 4 V "
                                         "(None or inf: no limit; N m on a torque-input rig)")
     T_pwm: float = _p(0.00035, "s", "paper Sect. II: the PWM amplifier is close to a PT1 with 0.35 ms")
-    input: str = _p("voltage", "-", "the course's rig: u is the PWM amplifier input [V]; 'torque': u is the "
-                                    "torque at D1 [N m] (no amplifier, no PWM lag, torque gain 1)")
+    input: str = _p("voltage", "-", "the course's rig: u is the PWM amplifier input [V]; 'torque': "
+                                    "u is the torque at D1 [N m] (no amplifier, no PWM lag, gain 1)")
     # --- motor rotors behind gears (a real rig's geared motors; the course's rig has none) ---
-    J_rotor1: float = _p(0.0, "kg m^2", "course rig: none (direct drive); rotor of a motor at D1 on the base, "
-                                        "turning at gear1 * phi_dot")
-    gear1: float = _p(1.0, "-", "course rig: 1; signed gear ratio rotor speed / phi_dot of the D1 motor")
-    J_rotor2: float = _p(0.0, "kg m^2", "course rig: none; rotor of a motor at D2 carried by link 1 (powered or "
-                                        "not; its mass belongs to link 1), turning at phi_dot + gear2 * delta_dot")
-    gear2: float = _p(1.0, "-", "course rig: 1; signed gear ratio of the D2 motor (rotor speed relative to "
-                                "link 1 / delta_dot)")
+    J_rotor1: float = _p(0.0, "kg m^2", "course rig: none (direct drive); rotor of a motor at D1 on "
+                                        "the base, turning at gear1 * phi_dot")
+    gear1: float = _p(1.0, "-", "course rig: 1; signed gear ratio (rotor speed / phi_dot) at D1")
+    J_rotor2: float = _p(0.0, "kg m^2", "course rig: none; rotor of a motor at D2 carried by link 1 "
+                                        "(powered or not; its mass belongs to link 1), turning at "
+                                        "phi_dot + gear2 * delta_dot")
+    gear2: float = _p(1.0, "-", "course rig: 1; signed gear ratio of the D2 motor (rotor speed "
+                                "relative to link 1 / delta_dot)")
     # --- sensors ---
     encoder_resolution: float = _p(
         7.669903939428206e-4, "rad", "2 pi / 8192: 2048-line quadrature encoders on both joints")
-    offset_phi: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of phi: measured = true + offset")
-    offset_delta: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of delta: measured = true + offset")
+    offset_phi: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of phi: "
+                                       "measured = true + offset")
+    offset_delta: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of delta: "
+                                         "measured = true + offset")
     # --- horizontal bar and spring (paper Sect. II and V) ---
     L0: float = _p(0.15, "m", "chosen: half length of the horizontal bar (2 L0 = 0.30 m)")
     m0: float = _p(0.050, "kg", "chosen: each of the two masses on the bar")
