@@ -53,6 +53,13 @@ def test_measured_start_is_exact_on_quadratics_and_uses_20_ms():
     # one sample: angles, zero rates
     one = _record(t[:1], np.zeros(1), phi[:1], (psi - phi)[:1], ts)
     np.testing.assert_allclose(start_state(one), [0.3, 0.0, -1.0, 0.0])
+    # with the spring: z and z_dot from the z column the same way (rest without one)
+    z = 0.004 - 0.03 * t + 0.5 * t ** 2
+    spr = _record(t, np.zeros(n), phi, psi - phi, ts, z=z)
+    np.testing.assert_allclose(start_state(spr, config="spring"), [0.3, 1.7, -1.0, -0.6, 0.004, -0.03],
+                               rtol=1e-9, atol=1e-9)
+    no_z = _record(t, np.zeros(n), phi, psi - phi, ts)
+    np.testing.assert_array_equal(start_state(no_z, config="spring")[4:], [0.0, 0.0])
 
 
 def test_measured_start_of_a_quantised_swing_within_least_squares_bounds():
