@@ -43,11 +43,13 @@ def build_parser() -> argparse.ArgumentParser:
         return _add(name, parents=[rig_opt], **kw)
 
     sub.add_parser = add_parser
-    s = sub.add_parser("simulate", help="drive the model with a data file's t,u columns",
-                       description="Drive the model with the t,u columns of IN (zero-order hold at its "
-                                   "sample_time) from rest at IN's equilibrium; write OUT in the CONTRACT "
-                                   "format (same metadata, columns t,u,phi,delta), noise-free, no "
-                                   "quantisation.")
+    s = sub.add_parser("simulate", help="drive the model with a data file's t,u (and u2) columns",
+                       description="Drive the model with the t,u (and u2) columns of IN (zero-order hold at "
+                                   "its sample_time) from rest at IN's equilibrium, or from its measured start "
+                                   "('# start: measured': angles from the first sample, rates from a quadratic "
+                                   "fit over the first 20 ms); write OUT in the course's data format (same "
+                                   "metadata, columns t,u,phi,delta as the encoders read them, offsets "
+                                   "included), noise-free, no quantisation.")
     s.add_argument("input", metavar="IN.csv")
     s.add_argument("-o", "--output", metavar="OUT.csv", required=True)
     s.add_argument("--model", choices=("nominal", "extended"), default="nominal",

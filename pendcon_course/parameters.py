@@ -172,7 +172,7 @@ def describe(p: PlantParameters | None = None) -> str:
     """A table of every parameter: name, value, unit, source (default: the active rig's, :data:`NOMINAL`)."""
     p = NOMINAL if p is None else p
     def value(v):
-        return f"{v:<12s}" if isinstance(v, str) else f"{v:<12.6g}"
+        return f"{v:<12.6g}" if isinstance(v, (int, float)) else f"{str(v):<12s}"
 
     rows = [f"{f.name:20s} {value(getattr(p, f.name))} {f.metadata['unit']:10s} {f.metadata['source']}"
             for f in fields(p)]

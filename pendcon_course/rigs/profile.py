@@ -140,7 +140,10 @@ def loads(text: str | bytes, path: str = "<string>") -> RigProfile:
         raise RigError(f"{where}: input = \"torque\" is not supported by this version of the model")
     if kind == "torque" and "u_max" not in table:
         changes["u_max"] = math.inf  # CONTRACT: a torque rig without u_max has no limit
-    params = _parameters_module().COURSE.with_(**changes)
+    try:
+        params = _parameters_module().COURSE.with_(**changes)
+    except (TypeError, ValueError) as exc:  # PlantParameters' own checks
+        raise RigError(f"{where}: {exc}") from None
     given = tuple(k for k in table)
     return RigProfile(name=name.strip(), parameters=params, path=path, sha256=_hash(raw), given=given)
 
