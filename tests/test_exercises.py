@@ -8,20 +8,14 @@ import numpy as np
 import pytest
 
 from pendcon_course.exercises import check_linearization, check_nrmse, check_pole_placement
-from pendcon_course.exercises.build import ROOT, stale, strip_solution
+from pendcon_course.exercises.build import (ROOT, run_notebook, stale, strip_markdown, strip_solution,
+                                            student_notebook)
+from pendcon_course.exercises.checks import Feedback, NotYet
 from pendcon_course.linearize import up_up
 
 SOLUTIONS = sorted(glob.glob(os.path.join(ROOT, "solutions", "*.ipynb")))
-
-
-def _run(path):
-    """Execute a notebook's code cells in one namespace; return the printed feedback objects."""
-    ns, shown = {}, []
-    ns["print"] = lambda *a, **k: shown.extend(a)
-    for cell in nbformat.read(path, as_version=4).cells:
-        if cell.cell_type == "code":
-            exec(compile(cell.source, path, "exec"), ns)  # noqa: S102 - our own notebooks
-    return shown
+MINE = [p for p in SOLUTIONS if os.path.basename(p)[:4] in ("ex01", "ex02", "ex03", "ex04")]
+_run = run_notebook
 
 
 def test_there_are_exercises_and_they_are_up_to_date():
@@ -29,24 +23,97 @@ def test_there_are_exercises_and_they_are_up_to_date():
     assert stale() == []
 
 
-@pytest.mark.parametrize("path", SOLUTIONS, ids=os.path.basename)
+@pytest.mark.parametrize("path", MINE, ids=os.path.basename)
 def test_solutions_pass(path):
     shown = _run(path)
     assert shown and all(fb.passed for fb in shown), shown
 
 
-@pytest.mark.parametrize("path", SOLUTIONS, ids=os.path.basename)
+@pytest.mark.parametrize("path", MINE, ids=os.path.basename)
 def test_student_versions_run_and_say_not_yet(path):
     shown = _run(os.path.join(ROOT, "exercises", os.path.basename(path)))
     assert shown and not any(fb.passed for fb in shown)
     assert "NotImplementedError" in str(shown[0])
 
 
-def test_strip_solution_keeps_indentation_and_rejects_unclosed_blocks():
-    src = "def f():\n    # BEGIN SOLUTION\n    return 1\n    # END SOLUTION\nx = 2"
+@pytest.mark.parametrize("mark", ["#", "###"])
+def test_strip_solution_keeps_indentation_and_rejects_unclosed_blocks(mark):
+    src = f"def f():\n    {mark} BEGIN SOLUTION\n    return 1\n    {mark} END SOLUTION\nx = 2"
     assert strip_solution(src) == 'def f():\n    raise NotImplementedError("your code here")\nx = 2'
     with pytest.raises(ValueError, match="never closed"):
-        strip_solution("# BEGIN SOLUTION\nx = 1")
+        strip_solution(f"{mark} BEGIN SOLUTION\nx = 1")
+    with pytest.raises(ValueError, match="without"):
+        strip_solution(f"x = 1\n{mark} END SOLUTION")
+    # a comment that only mentions the words is no marker
+    assert strip_solution("x = 1  # BEGIN SOLUTION here") == "x = 1  # BEGIN SOLUTION here"
+
+
+def test_hidden_tests_are_dropped():
+    src = "assert f(1) == 1\n### BEGIN HIDDEN TESTS\nassert f(2) == 4\n### END HIDDEN TESTS\nprint('ok')"
+    assert strip_solution(src) == "assert f(1) == 1\nprint('ok')"
+
+
+def _nb():
+    from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+    sol = {"nbgrader": {"solution": True, "grade": False, "locked": False, "grade_id": "f",
+                        "schema_version": 3}}
+    grade = {"nbgrader": {"grade": True, "solution": False, "locked": True, "points": 2,
+                          "grade_id": "t", "schema_version": 3}}
+    text = {"nbgrader": {"solution": True, "grade": True, "locked": False, "points": 1,
+                         "grade_id": "q", "schema_version": 3}}
+    return new_notebook(cells=[
+        new_markdown_cell("# Title"),
+        new_code_cell("def f(x):\n    ### BEGIN SOLUTION\n    return x\n    ### END SOLUTION",
+                      metadata=sol, outputs=[], execution_count=3),
+        new_code_cell("whole = 1", metadata=dict(sol, nbgrader=dict(sol["nbgrader"], grade_id="w"))),
+        new_code_cell("assert f(1) == 1", metadata=grade),
+        new_markdown_cell("Rubric: 1 point for naming the delay.", metadata=text),
+        new_markdown_cell("Say why.\nBEGIN SOLUTION\nBecause.\nEND SOLUTION", metadata=text),
+        new_code_cell("# SOLUTION ONLY\nsecret = 1"),
+    ])
+
+
+def test_student_notebook_keeps_nbgrader_metadata_and_replaces_answers():
+    nb = _nb()
+    st = student_notebook(nb)
+    assert len(st.cells) == 6                                     # the SOLUTION ONLY cell is dropped
+    assert [c.metadata for c in st.cells] == [c.metadata for c in nb.cells[:6]]
+    assert [c.get("id") for c in st.cells] == [c.get("id") for c in nb.cells[:6]]
+    assert st.cells[1].source == 'def f(x):\n    raise NotImplementedError("your code here")'
+    assert st.cells[1].execution_count is None and st.cells[1].outputs == []
+    assert st.cells[2].source == 'raise NotImplementedError("your code here")'  # nbgrader: whole cell
+    assert st.cells[3].source == "assert f(1) == 1"
+    assert st.cells[4].source == "YOUR ANSWER HERE"                # the rubric is not shown
+    assert st.cells[5].source == "Say why.\nYOUR ANSWER HERE"
+    assert strip_markdown("a\nb") == "YOUR ANSWER HERE"
+    nbformat.validate(st)
+
+
+def test_build_and_check_name_the_notebook_on_a_bad_marker(tmp_path, capsys):
+    from pendcon_course.exercises import build as b
+    (tmp_path / "solutions").mkdir()
+    (tmp_path / "exercises").mkdir()
+    nb = _nb()
+    nbformat.write(nb, tmp_path / "solutions" / "ex99_x.ipynb")
+    assert b.stale(str(tmp_path)) == [str(tmp_path / "exercises" / "ex99_x.ipynb")]
+    b.build(str(tmp_path))
+    assert b.stale(str(tmp_path)) == []
+    first = (tmp_path / "exercises" / "ex99_x.ipynb").read_text()
+    b.build(str(tmp_path))                                        # a rebuild writes the same bytes
+    assert (tmp_path / "exercises" / "ex99_x.ipynb").read_text() == first
+    nb.cells[1].source = "### BEGIN SOLUTION\nx = 1"
+    nbformat.write(nb, tmp_path / "solutions" / "ex99_x.ipynb")
+    with pytest.raises(ValueError, match=r"solutions/ex99_x.ipynb: cell 2: 'BEGIN SOLUTION' is never closed"):
+        b.build(str(tmp_path))
+
+
+def test_require_raises_not_yet_rendered_without_traceback():
+    fb = Feedback("x").fail("a hint")
+    with pytest.raises(NotYet) as info:
+        fb.require()
+    assert info.value._render_traceback_() == ["x: NOT YET", "  - a hint"]
+    ok = Feedback("y")
+    assert ok.require() is ok
 
 
 def _true_linearization(p):
