@@ -19,7 +19,7 @@ lab: $(STAMP)
 
 ## test: the whole suite: pytest for the package, its docstring examples, and nbval for every notebook
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadgroup --nbval-lax --doctest-modules -p no:cacheprovider tests notebooks pendcon_course
+	MPLBACKEND=Agg $(PY) -m pytest -n $(JOBS) --dist loadgroup --nbval-lax --doctest-modules -p no:cacheprovider tests notebooks solutions pendcon_course
 
 report: $(STAMP)
 	$(PY) -m pendcon_course report --out report

@@ -9,12 +9,16 @@ with the student's own W2 corner) and checks the answer by closed-loop eigenvalu
 """
 from __future__ import annotations
 
+import copy
+import functools
+
 import numpy as np
 
 from ..evaluation import evaluation_plants, is_stable
 from .checks import Feedback
 from .grading import call, quiet, student_float
 from .variant import rng
+from .variant import student_id as student_id_of
 
 __all__ = ["EXERCISE", "controllers", "reference_margin", "check_largest_allpass", "T_MAX", "REL_TOL"]
 
@@ -49,13 +53,18 @@ def reference_margin(K) -> float:
 
 def controllers(student_id: str | None = None) -> dict:
     """The controllers the grader asks about: ``{name: K}``."""
+    return dict(_controllers(student_id_of(student_id)))
+
+
+@functools.lru_cache(maxsize=8)
+def _controllers(student_id: str) -> tuple:
     from ..designs import h2
     from ..robust.design import hinf_design, mu_design
     from ..robust.weights import DEFAULT_WEIGHTS
     w_N = round(float(rng(student_id, EXERCISE).uniform(20.0, 100.0)), 1)
     with quiet():
-        return {"hinf": hinf_design().K, "mu": mu_design().K, "h2": h2().K,
-                f"hinf (w_N = {w_N} rad/s)": hinf_design(DEFAULT_WEIGHTS.with_(w_N=w_N)).K}
+        return (("hinf", hinf_design().K), ("mu", mu_design().K), ("h2", h2().K),
+                (f"hinf (w_N = {w_N} rad/s)", hinf_design(DEFAULT_WEIGHTS.with_(w_N=w_N)).K))
 
 
 def check_largest_allpass(func, student_id: str | None = None) -> Feedback:
@@ -63,6 +72,7 @@ def check_largest_allpass(func, student_id: str | None = None) -> Feedback:
     fb = Feedback("largest all-pass a controller takes")
     done = []
     for name, K in controllers(student_id).items():
+        K = copy.deepcopy(K)                     # the student's code must not change the grader's
         got, ok = call(fb, func, K)
         if not ok:
             return fb

@@ -10,12 +10,15 @@ pole placement; H-infinity with the notch) and compares with the eigenvalue of t
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..parameters import NOMINAL, PlantParameters
 from .checks import Feedback
 from .grading import call, quiet, student_float
 from .variant import rng
+from .variant import student_id as student_id_of
 
 __all__ = ["EXERCISE", "spring_parameters", "runs", "check_spring_mode", "T_RUN"]
 
@@ -32,6 +35,11 @@ def spring_parameters(student_id: str | None = None) -> PlantParameters:
 
 def runs(student_id: str | None = None):
     """``[(name, SimResult, SpringMode)]``: the grader's runs and the linear truth for each."""
+    return list(_runs(student_id_of(student_id)))
+
+
+@functools.lru_cache(maxsize=8)
+def _runs(student_id: str) -> tuple:
     from ..oscillatory import deflection_run, h2_bar, hinf_notch, pole_placement_bar, spring_frequency
     from ..oscillatory.criteria import spring_mode
     p = spring_parameters(student_id)
@@ -40,7 +48,7 @@ def runs(student_id: str | None = None):
         for name, K in (("h2_bar", h2_bar(params=p).K), ("pole_placement_bar", pole_placement_bar(params=p).K),
                         ("hinf_notch", hinf_notch(w_s=spring_frequency(p), params=p).K)):
             out.append((name, deflection_run(K, p, t_final=T_RUN, friction=False), spring_mode(K, p)))
-    return out
+    return tuple(out)
 
 
 def check_spring_mode(func, student_id: str | None = None) -> Feedback:

@@ -1,0 +1,84 @@
+"""A sample nbgrader course in a temporary folder: the course's solution notebooks as the source of
+one assignment, ``nbgrader generate_assignment`` releases it, one solved and one unsolved submission,
+``nbgrader autograde`` grades both, and nbgrader's gradebook holds the expected scores.
+
+The assignment holds ex06_dk_history (a grade cell, 2 points, and a free-text answer, 2 points, graded
+by hand) and ex08_record_step (a grade cell, 2 points: the recording is made again on the autograder). The command-line tools run as an instructor
+would run them (the venv's ``nbgrader``; its gradebook migrations call ``alembic``, so the venv's bin
+folder must be on PATH)."""
+import os
+import shutil
+import subprocess
+import sys
+
+import nbformat
+import pytest
+
+from pendcon_course.exercises.build import ROOT
+
+ASSIGNMENT = "ps06"
+NOTEBOOKS = {"ex06_dk_history": 2.0, "ex08_record_step": 2.0}      # auto-graded points
+MANUAL = {"ex06_dk_history": 2.0}                               # free-text points
+
+
+def _nbgrader(course, *args):
+    bindir = os.path.dirname(sys.executable)
+    exe = os.path.join(bindir, "nbgrader")
+    if not os.path.exists(exe):
+        pytest.skip("nbgrader is not installed (it is pinned in environment.txt: make the venv)")
+    env = dict(os.environ, PATH=bindir + os.pathsep + os.environ.get("PATH", ""), MPLBACKEND="Agg",
+               PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env.pop("JUPYTERHUB_USER", None)
+    out = subprocess.run([exe, *args], cwd=course, env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    return out
+
+
+@pytest.mark.slow
+def test_generate_and_autograde_a_sample_course(tmp_path):
+    course = tmp_path / "course"
+    src = course / "source" / ASSIGNMENT
+    src.mkdir(parents=True)
+    for nb in NOTEBOOKS:
+        shutil.copy(os.path.join(ROOT, "solutions", f"{nb}.ipynb"), src)
+    (course / "nbgrader_config.py").write_text(
+        "c = get_config()\n"
+        "c.CourseDirectory.course_id = 'pendcon'\n"
+        f"c.CourseDirectory.root = {str(course)!r}\n"
+        "c.ExecutePreprocessor.timeout = 300\n")
+
+    _nbgrader(course, "generate_assignment", ASSIGNMENT, "--force")
+    for nb in NOTEBOOKS:
+        released = nbformat.read(course / "release" / ASSIGNMENT / f"{nb}.ipynb", as_version=4)
+        text = "\n".join(c.source for c in released.cells)
+        assert "BEGIN SOLUTION" not in text and "Rubric" not in text
+        assert "raise NotImplementedError()" in text                   # nbgrader's stub
+        # the submissions: alice hands in the solution (her id), bob the release untouched
+        for student, nbsrc in (("alice", src / f"{nb}.ipynb"), ("bob", course / "release" / ASSIGNMENT / f"{nb}.ipynb")):
+            d = course / "submitted" / student / ASSIGNMENT
+            d.mkdir(parents=True, exist_ok=True)
+            sub = nbformat.read(nbsrc, as_version=4)
+            for c in sub.cells:
+                if c.cell_type == "code" and c.source.startswith("STUDENT_ID"):
+                    c.source = c.source.replace('STUDENT_ID = ""', f'STUDENT_ID = "{student}"', 1)
+                    break
+            nbformat.write(sub, d / f"{nb}.ipynb")
+
+    _nbgrader(course, "autograde", ASSIGNMENT)
+
+    from nbgrader.api import Gradebook
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
+        scores = {}
+        for student in ("alice", "bob"):
+            sub = gb.find_submission(ASSIGNMENT, student)
+            for nbsub in sub.notebooks:
+                for g in nbsub.grades:
+                    scores[(student, nbsub.name, g.name)] = (g.auto_score, g.max_score, g.needs_manual_grade)
+    auto = {k: v for k, v in scores.items() if k[2].endswith("_check")}
+    assert {(s, nb): v[0] for (s, nb, _), v in auto.items()} == \
+        {**{("alice", nb): p for nb, p in NOTEBOOKS.items()}, **{("bob", nb): 0.0 for nb in NOTEBOOKS}}
+    assert all(v[1] == NOTEBOOKS[nb] for (_, nb, _), v in auto.items())
+    # the free-text answer waits for the instructor; bob's unchanged answer cell scores 0 by itself
+    text = {k[0]: v for k, v in scores.items() if k[2] == "ex06_dk_explain"}
+    assert text["alice"] == (None, MANUAL["ex06_dk_history"], True)
+    assert text["bob"] == (0.0, MANUAL["ex06_dk_history"], False)

@@ -1,0 +1,47 @@
+"""Exercise 07a (notch weight for a variant spring): solution, student version, wrong notches."""
+import os
+
+import numpy as np
+import pytest
+
+from pendcon_course.exercises.build import ROOT, run_notebook
+from pendcon_course.exercises.ex07_notch import check_notch_design, spring_parameters
+from pendcon_course.oscillatory import spring_frequency
+
+NB = "ex07_notch.ipynb"
+
+
+@pytest.mark.parametrize("sid", ["alice", "bob", "carol"])
+def test_solution_passes(sid):
+    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
+    assert len(shown) == 1 and shown[0].passed, shown
+
+
+def test_student_version_says_not_yet():
+    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
+    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+
+
+def test_spring_is_personal_and_away_from_the_course_spring():
+    ws = [spring_frequency(spring_parameters(s)) for s in ("alice", "bob", "carol", "dave")]
+    assert all(14.0 <= w <= 20.0 for w in ws) and len(set(ws)) == 4
+
+
+def test_hertz_are_named():
+    fb = check_notch_design(lambda p: (spring_frequency(p) / (2 * np.pi), 0.3, 400.0), "alice")
+    assert not fb and "Hz" in str(fb)
+
+
+def test_the_course_spring_is_named():
+    fb = check_notch_design(lambda p: (12.65, 0.3, 400.0), "alice")
+    assert not fb and "course's spring" in str(fb)
+
+
+def test_a_weak_notch_misses_criterion_3():
+    fb = check_notch_design(lambda p: (spring_frequency(p), 0.3, 30.0), "alice")
+    assert not fb and "criterion 3 is partially" in str(fb) and "raise the notch's weight" in str(fb)
+
+
+def test_an_impossible_damping_is_named():
+    fb = check_notch_design(lambda p: (spring_frequency(p), 1.3, 400.0), "alice")
+    assert not fb and "d_N must be below 1" in str(fb)
