@@ -47,9 +47,9 @@ def test_postbuild_installs_the_package_and_its_warm_up_runs():
     text = open(path).read()
     subprocess.run(["bash", "-n", path], check=True)
     assert re.search(r"pip install .*--no-deps -e \.", text)
-    warm = re.search(r"python - <<'PY'\n(.*?)\nPY", text, re.S).group(1)
-    out = subprocess.run([sys.executable, "-c", warm], capture_output=True, text=True, timeout=300,
-                         env=dict(os.environ, MPLBACKEND="Agg"))
+    assert "python binder/warm_numba.py" in text
+    out = subprocess.run([sys.executable, os.path.join(BINDER, "warm_numba.py")], capture_output=True,
+                         text=True, timeout=300, env=dict(os.environ, MPLBACKEND="Agg"), cwd=ROOT)
     assert out.returncode == 0, out.stderr
     assert "numba cache warmed" in out.stdout
 

@@ -21,7 +21,7 @@ NOTEBOOKS = {"ex06_dk_history": 2.0, "ex08_record_step": 2.0}      # auto-graded
 MANUAL = {"ex06_dk_history": 2.0}                               # free-text points
 
 
-def _nbgrader(course, *args):
+def _nbgrader(course, *args, **env_extra):
     bindir = os.path.dirname(sys.executable)
     exe = os.path.join(bindir, "nbgrader")
     if not os.path.exists(exe):
@@ -29,6 +29,7 @@ def _nbgrader(course, *args):
     env = dict(os.environ, PATH=bindir + os.pathsep + os.environ.get("PATH", ""), MPLBACKEND="Agg",
                PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
     env.pop("JUPYTERHUB_USER", None)
+    env.update(env_extra)
     out = subprocess.run([exe, *args], cwd=course, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     return out
@@ -53,18 +54,25 @@ def test_generate_and_autograde_a_sample_course(tmp_path):
         text = "\n".join(c.source for c in released.cells)
         assert "BEGIN SOLUTION" not in text and "Rubric" not in text
         assert "raise NotImplementedError()" in text                   # nbgrader's stub
-        # the submissions: alice hands in the solution (her id), bob the release untouched
+        # the submissions: alice hands in the solution with STUDENT_ID left empty (she worked on the
+        # hub, under her user name), bob the release untouched with his id typed in
         for student, nbsrc in (("alice", src / f"{nb}.ipynb"), ("bob", course / "release" / ASSIGNMENT / f"{nb}.ipynb")):
             d = course / "submitted" / student / ASSIGNMENT
             d.mkdir(parents=True, exist_ok=True)
             sub = nbformat.read(nbsrc, as_version=4)
-            for c in sub.cells:
-                if c.cell_type == "code" and c.source.startswith("STUDENT_ID"):
-                    c.source = c.source.replace('STUDENT_ID = ""', f'STUDENT_ID = "{student}"', 1)
-                    break
+            if student == "bob":
+                first = next(c for c in sub.cells if c.cell_type == "code")
+                first.source = first.source.replace('STUDENT_ID = ""', 'STUDENT_ID = "bob"', 1)
             nbformat.write(sub, d / f"{nb}.ipynb")
 
-    _nbgrader(course, "autograde", ASSIGNMENT)
+    # autograde runs in the instructor's server: an empty id would fall back to *their* hub name
+    from pendcon_course.exercises.classroom import fill_student_ids
+    filled = {(os.path.basename(p), sid, what) for p, sid, what in fill_student_ids(str(course), ASSIGNMENT)}
+    assert filled == {(f"{nb}.ipynb", s, w) for nb in NOTEBOOKS for s, w in (("alice", "filled"), ("bob", "kept"))}
+    _nbgrader(course, "autograde", ASSIGNMENT, JUPYTERHUB_USER="instructor")
+    graded = nbformat.read(course / "autograded" / "alice" / ASSIGNMENT / "ex08_record_step.ipynb", as_version=4)
+    assert next(c for c in graded.cells if c.cell_type == "code").source.startswith("STUDENT_ID = 'alice'")
+    assert "recorded step on your rig: PASSED" in str(graded.cells)
 
     from nbgrader.api import Gradebook
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
@@ -82,3 +90,18 @@ def test_generate_and_autograde_a_sample_course(tmp_path):
     text = {k[0]: v for k, v in scores.items() if k[2] == "ex06_dk_explain"}
     assert text["alice"] == (None, MANUAL["ex06_dk_history"], True)
     assert text["bob"] == (0.0, MANUAL["ex06_dk_history"], False)
+
+
+def test_fill_ids_command_line(tmp_path, capsys):
+    from pendcon_course.exercises.classroom import main
+    assert main(["fill-ids", "ps1", "--course", str(tmp_path)]) == 2
+    assert "no 'submitted' folder" in capsys.readouterr().err
+    d = tmp_path / "submitted" / "carol" / "ps1"
+    d.mkdir(parents=True)
+    nb = nbformat.read(os.path.join(ROOT, "solutions", "ex08_record_step.ipynb"), as_version=4)
+    nbformat.write(nb, d / "ex08_record_step.ipynb")
+    assert main(["fill-ids", "ps1", "--course", str(tmp_path)]) == 0
+    assert "filled carol" in capsys.readouterr().out
+    assert main(["fill-ids", "ps1", "--course", str(tmp_path)]) == 0          # a second run keeps it
+    assert "kept carol" in capsys.readouterr().out
+    assert main(["fill-ids", "ps2", "--course", str(tmp_path)]) == 2
