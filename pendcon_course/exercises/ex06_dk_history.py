@@ -3,9 +3,9 @@
 Graded part: the student writes ``w_delta_for(T_A)`` returning a stable SISO weight that covers the
 all-pass uncertainty, |W_Delta(j w)| >= |G_el(j w) - 1| with G_el(s) = (1 - T_A s)/(1 + T_A s), at
 every frequency, without being needlessly large (at most :data:`MAX_EXCESS` times |G_el - 1| for
-w >= 0.1/T_A, where |G_el - 1| is 0.2 and more; below, any small gain-error level is fine). The grader checks it for the student's
-T_A (drawn from the id) and for two fresh ones, on a dense grid (the course's
-:func:`pendcon_course.robust.uncertainty.cover_margin`).
+w >= 0.1/T_A, where |G_el - 1| is 0.2 and more; below, any small gain-error level is fine). The
+grader checks it for the student's T_A (drawn from the id) and for two fresh ones, on a dense grid
+(the course's :func:`pendcon_course.robust.uncertainty.cover_margin`).
 
 Free-text part (not auto-graded): the D-K iteration run with the student's weight, its history
 explained; the rubric is in the solution notebook (the instructor's version).
