@@ -6,6 +6,7 @@ import numpy as np
 from .. import mechanics as mech
 from ..parameters import NOMINAL, PlantParameters
 from .checks import Feedback, call
+from .variant import rng as variant_rng
 
 __all__ = ["check_linearization"]
 
@@ -26,14 +27,15 @@ def _fd_linearization(p: PlantParameters, eps=1e-6):
     return A, B.reshape(4, 1)
 
 
-def check_linearization(func, seed: int = 0) -> Feedback:
+def check_linearization(func, student: str | None = None, seed: int = 0) -> Feedback:
     """``func(params) -> (A, B)``: the frictionless linearisation at up-up, states
     (phi, phi_dot, psi, psi_dot) as deviations, input u [V] (torque k u). Checked against finite
-    differences of the nonlinear model for the nominal and two perturbed parameter sets."""
+    differences of the nonlinear model for the nominal parameters, the student's own rig (drawn
+    from ``student``, see :mod:`.variant`) and a third drawn parameter set."""
     fb = Feedback("linearization at up-up")
     rng = np.random.default_rng(seed)
-    for label, p in [("nominal", NOMINAL), ("perturbed 1", _perturbed(rng)),
-                     ("perturbed 2", _perturbed(rng))]:
+    mine = _perturbed(variant_rng(student, "ex01_linearization"))
+    for label, p in [("nominal", NOMINAL), ("your rig", mine), ("another rig", _perturbed(rng))]:
         out, err = call(fb, func, p)
         if err is not None:
             return fb
@@ -58,6 +60,9 @@ def check_linearization(func, seed: int = 0) -> Feedback:
                     "cos(pi) = -1, so gravity *destabilises* (the stiffness changes sign)")
         if np.allclose(-B, B_ref, rtol=1e-5):
             fb.fail("B has the wrong sign: the motor torque k u acts positively on phi")
+        elif np.allclose(B * p.k, B_ref, rtol=1e-5):
+            fb.fail("B is for a torque input [N m]; the input is the amplifier voltage u [V], the "
+                    "torque is k u: multiply by p.k")
         elif not np.allclose(B, B_ref, rtol=1e-5, atol=1e-8):
             fb.fail("B is off: the input enters through M(q*)^-1 (0, k)^T, both accelerations "
                     "(phi and psi) feel it because M is not diagonal")
@@ -66,7 +71,7 @@ def check_linearization(func, seed: int = 0) -> Feedback:
                     "are -M(q*)^-1 dg/dq (mind the order (psi, phi) of M versus the state order)")
         return fb
     fb.messages.append("A and B match finite differences of the nonlinear model for three parameter "
-                       "sets")
+                       "sets (nominal, your rig, another)")
     return fb
 
 

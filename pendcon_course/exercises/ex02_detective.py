@@ -1,0 +1,369 @@
+"""Exercise 02 "the detective": a rig with a hidden effect drawn for the student; the student records
+experiments, computes lock-in ratios, fits, and names the cause and its parameters.
+
+The student's rig (:func:`mystery_rig`) is the course's reference rig
+(:class:`pendcon_course.refrig.ReferenceRig`, so everything it records is synthesized, not measured)
+with
+
+* a hidden effect drawn from the student's id (:func:`variant`): one of ``resonance``, ``delay``,
+  ``actuator_lag``, ``gain``, ``friction``, ``none``, its parameters uniform in the ranges of
+  :data:`RANGES` (the course's :data:`~pendcon_course.refrig.EFFECT_RANGES`, except that a gain or
+  a friction scale within 12 % / 40 % of 1 is not drawn: the Sect. II data could not tell it from
+  ``none``);
+* its own small parameter deviations (:data:`DEVIATION_SPREAD`) and its own encoder jitter.
+
+Graders:
+
+* :func:`check_ratio_table` calls the student's ``ratio_table(records)`` (the complex ratio measured /
+  simulated at each sine's frequency, from their own lock-in) on *fresh* sine records of a rig whose
+  effect the grader chose, and compares with the known E(j omega) of that effect;
+* :func:`check_detective` judges ``answer = {"cause": ..., "parameters": {...}}`` against the truth,
+  within :data:`TOLERANCE`, which is derived from what the data determine: three times the RMS
+  relative error (bias from the rig's deviations included) of the course's own diagnosis,
+  :func:`pendcon_course.identification.diagnose`, on the course's Sect. II protocol over drawn
+  variants and noise (:func:`tolerance_study` reproduces the numbers; ``docs`` of the study in its
+  docstring).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..dataio import Record
+from ..identification.comparison import simulate_record
+from ..identification.frequency import lockin
+from ..parameters import NOMINAL
+from ..plant import Plant
+from ..refrig import EFFECT_RANGES, Effect, ReferenceRig
+from .checks import Feedback, call
+from .variant import rng as variant_rng
+
+__all__ = ["EXERCISE", "CAUSES", "RANGES", "TOLERANCE", "DEVIATION_SPREAD", "variant", "mystery_rig",
+           "MysteryRig", "nominal_response", "effect_response", "check_ratio_table", "check_detective",
+           "study_ids", "tolerance_study"]
+
+EXERCISE = "ex02_detective"
+CAUSES = ("resonance", "delay", "actuator_lag", "gain", "friction", "none")
+"""The causes a variant is drawn from, with equal probability."""
+
+RANGES = {
+    "resonance": {"omega": EFFECT_RANGES["resonance"]["omega"], "damping": EFFECT_RANGES["resonance"]["damping"],
+                  "k": EFFECT_RANGES["resonance"]["k"]},
+    "delay": {"tau": EFFECT_RANGES["delay"]["tau"]},
+    "actuator_lag": {"T": EFFECT_RANGES["actuator_lag"]["T"]},
+    "gain": {"factor": ((0.70, 0.88), (1.12, 1.30))},
+    "friction": {"scale": ((0.5, 0.6), (1.4, 3.0))},
+}
+"""Parameter ranges [SI]: one interval, or two (one of them chosen with probability proportional to
+its length). ``friction`` draws a ``scale`` of the nominal joint-1 friction (r_c, r_v)."""
+
+DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_psi_v": 0.10}
+"""Each rig's parameters deviate from nominal by a factor uniform in 1 +- these (the size of the
+course rig's :data:`~pendcon_course.refrig.DEFAULT_DEVIATIONS`)."""
+
+TOLERANCE = {
+    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.3, ("resonance", "k"): 0.2,
+    ("delay", "tau"): 0.05, ("actuator_lag", "T"): 0.05, ("gain", "factor"): 0.03,
+    ("friction", "r_c"): 0.3, ("friction", "r_v"): 0.5,
+}
+"""Relative tolerance per (cause, parameter): 3 x the RMS relative error of the course's diagnosis
+on the Sect. II protocol (see :func:`tolerance_study`), rounded up to one significant digit."""
+
+MAX_SAMPLES = 400_000
+"""Largest record the mystery rig makes (a longer one would only make the grader and the student
+wait; 0.2 s at 0.5 us, or 400 s at 1 ms)."""
+
+
+def _uniform(rng, spec):
+    if isinstance(spec[0], tuple):
+        lengths = np.array([b - a for a, b in spec])
+        spec = spec[int(rng.choice(len(spec), p=lengths / lengths.sum()))]
+    return float(rng.uniform(*spec))
+
+
+def variant(student: str | None = None):
+    """``(effect, deviations, seed)`` of a student's mystery rig (the truth the grader knows)."""
+    rng = variant_rng(student, EXERCISE)
+    cause = CAUSES[int(rng.integers(len(CAUSES)))]
+    pars = {k: _uniform(rng, r) for k, r in RANGES.get(cause, {}).items()}
+    if cause == "friction":
+        s = pars.pop("scale")
+        pars = {"r_c": NOMINAL.r_phi_c * s, "r_v": NOMINAL.r_phi_v * s}
+    deviations = {k: float(1.0 + rng.uniform(-s, s)) for k, s in DEVIATION_SPREAD.items()}
+    return Effect(cause, pars), deviations, int(rng.integers(2 ** 31))
+
+
+class MysteryRig:
+    """The student's rig: ``step``, ``sine``, ``chirp`` and ``open_loop`` as on
+    :class:`~pendcon_course.refrig.ReferenceRig` (down-down by default; every call records with
+    fresh encoder noise), and nothing else. The effect stays hidden (it is the exercise)."""
+
+    __slots__ = ("step", "sine", "chirp", "open_loop", "u_max")
+
+    def __init__(self, rig: ReferenceRig):
+        u_max = rig.nominal_params.u_max
+
+        def guard(kind, fn):
+            def run(*args, sample_time, duration=None, **kw):
+                amp = kw.get("amplitude", args[0] if args and kind != "open_loop" else None)
+                if amp is not None and abs(amp) > u_max:
+                    raise ValueError(f"{kind}: amplitude {amp} V is beyond the amplifier limit "
+                                     f"+-{u_max} V")
+                n = (np.size(args[0] if args else kw["u"]) if kind == "open_loop"
+                     else int(round(duration / sample_time)))
+                if n > MAX_SAMPLES or n < 1:
+                    raise ValueError(f"{kind}: {n} samples; the rig records 1..{MAX_SAMPLES}")
+                if duration is None:
+                    return fn(*args, sample_time=sample_time, **kw)
+                return fn(*args, sample_time=sample_time, duration=duration, **kw)
+            run.__doc__ = fn.__doc__
+            run.__name__ = kind
+            return run
+
+        self.step = guard("step", rig.step)
+        self.sine = guard("sine", rig.sine)
+        self.chirp = guard("chirp", rig.chirp)
+        self.open_loop = guard("open_loop", rig.open_loop)
+        self.u_max = u_max
+
+    def __repr__(self):
+        return "MysteryRig(step, sine, chirp, open_loop; the effect is hidden)"
+
+
+def mystery_rig(student: str | None = None) -> MysteryRig:
+    """The student's rig (see :class:`MysteryRig`), the same for the same id."""
+    effect, deviations, seed = variant(student)
+    return MysteryRig(ReferenceRig(seed=seed, effect=effect, deviations=deviations))
+
+
+def nominal_response(record: Record) -> np.ndarray:
+    """The nominal model's (phi, delta) [rad] for the record's input, from rest (an (N, 2) array)."""
+    return simulate_record(Plant.nominal(), record)
+
+
+def effect_response(cause: str, parameters: dict, omega) -> np.ndarray:
+    """E(j omega) of an input effect (1 for friction and none) [-]: what measured / simulated is."""
+    from ..identification.candidates import extension_response
+    return extension_response(cause, parameters, omega)
+
+
+# --- the ratio table, checked on fresh data ---------------------------------------------------------
+
+_CHECK_RIGS = (Effect("delay", {"tau": 0.012}), Effect("actuator_lag", {"T": 0.008}),
+               Effect("gain", {"factor": 0.8}))
+_CHECK_OMEGAS = (40.0, 120.0, 300.0)
+REL_TOL_RATIO = 0.05
+"""A ratio is right within 5 % of |E| plus four lock-in standard deviations (a rig without parameter
+deviations, so E(j omega) is the truth up to noise and the small-swing nonlinearity)."""
+
+
+def _fresh_sines(rng):
+    """Sine records at three frequencies from each check rig, with the lock-in std of the ratio."""
+    out = []
+    for eff in _CHECK_RIGS:
+        rig = ReferenceRig(seed=int(rng.integers(2 ** 31)), effect=eff, deviations={})
+        for w in _CHECK_OMEGAS:
+            amp = 2.0 if w < 100 else 5.0
+            rec = rig.sine(amplitude=amp, frequency=w, sample_time=1e-3 if w < 200 else 2e-4,
+                           duration=max(1.0, 30 * 2 * np.pi / w) if w < 200 else 0.4)
+            out.append((eff, w, rec))
+    return out
+
+
+def _course_ratio(rec):
+    """The course's pooled lock-in ratio of a record after its first 30 % (start-up) and its std."""
+    from ..identification.frequency import lockin_ratio
+    from ..identification.comparison import measured
+    a = int(0.3 * len(rec))
+    ys = nominal_response(rec)
+    pt = lockin_ratio(rec.t[a:], measured(rec)[a:], ys[a:], rec.meta["frequency"])
+    return pt.ratio, 1.0 / np.sqrt(max(pt.weight, 1e-300))
+
+
+def check_ratio_table(func, seed: int = 0) -> Feedback:
+    """``func(records) -> {omega [rad/s]: complex measured / simulated}`` for sine records, checked
+    on fresh sines of three rigs with known effects (a delay, a lag, a gain) against E(j omega)."""
+    fb = Feedback("ratio table (lock-in, measured / simulated)")
+    data = _fresh_sines(np.random.default_rng(seed))
+    for eff in _CHECK_RIGS:
+        recs = [r for e, _, r in data if e is eff]
+        table, err = call(fb, func, recs)
+        if err is not None:
+            return fb
+        if not isinstance(table, dict) or len(table) != len(recs):
+            return fb.fail(f"return a dict {{omega: ratio}} with one entry per sine record "
+                           f"({len(recs)} here); got {type(table).__name__}"
+                           + (f" of {len(table)}" if hasattr(table, "__len__") else ""))
+        for w, rec in zip(_CHECK_OMEGAS, recs):
+            key = next((k for k in table if np.isclose(float(k), w, rtol=1e-6)), None)
+            if key is None:
+                keys = sorted(float(k) for k in table)
+                if any(np.isclose(k, w / (2 * np.pi), rtol=1e-3) for k in keys):
+                    return fb.fail("key the table by omega in rad/s (record.meta['frequency']), not "
+                                   "by the frequency in Hz")
+                return fb.fail(f"no entry for the sine at {w:g} rad/s (keys {keys})")
+            try:
+                R = complex(table[key])
+            except (TypeError, ValueError):
+                return fb.fail(f"the ratio at {w:g} rad/s must be one complex number (amplitude and "
+                               f"phase), got {table[key]!r}")
+            E = complex(effect_response(eff.cause, eff.parameters, np.array([w]))[0])
+            _, sd = _course_ratio(rec)
+            tol = REL_TOL_RATIO * abs(E) + 4 * sd
+            if abs(R - E) <= tol:
+                continue
+            if abs(1 / R - E) <= tol if R != 0 else False:
+                return fb.fail("your ratio is simulated / measured: the table wants measured / "
+                               "simulated (what the model misses, E(j omega))")
+            if abs(np.conj(R) - E) <= tol:
+                return fb.fail("the phase has the wrong sign: with y = Re(A exp(j omega t)) a delay or "
+                               "a lag makes the measured phase *lag* (angle of the ratio < 0). Check "
+                               "the sign of your sine column (-sin, not +sin) or use the conjugate")
+            if abs(abs(R) - abs(E)) <= tol and abs(np.angle(R / E)) > 0.2:
+                return fb.fail(f"the amplitude at {w:g} rad/s is right but the phase is off by "
+                               f"{np.degrees(np.angle(R / E)):+.0f} deg: fit cos and sin at the *same* "
+                               "times for measured and simulated (the same time base)")
+            if abs(R) < 0.2 * abs(E):
+                return fb.fail(f"the ratio at {w:g} rad/s is almost 0: is the lock-in frequency in "
+                               "rad/s (exp(j omega t) with omega = record.meta['frequency'])?")
+            return fb.fail(f"at {w:g} rad/s on a rig with a known {eff.cause} your ratio is "
+                           f"{abs(R):.3f} at {np.degrees(np.angle(R)):+.1f} deg, the effect's is "
+                           f"{abs(E):.3f} at {np.degrees(np.angle(E)):+.1f} deg. A slow swing of the "
+                           "pendulum from the sine's start-up leaks into a plain cos/sin fit: skip the "
+                           "start (say the first 30 %) and fit an offset and a slow drift (low-order "
+                           "polynomial) together with cos and sin")
+    fb.note(f"matches E(j omega) of a known delay, lag and gain on fresh sines at "
+            f"{', '.join(f'{w:g}' for w in _CHECK_OMEGAS)} rad/s")
+    return fb
+
+
+# --- the verdict -------------------------------------------------------------------------------------
+
+_HINT = {
+    ("delay", "actuator_lag"): "a lag lowers |ratio| as the frequency rises; a delay keeps |ratio| = 1 and "
+                               "only turns the phase (linearly in omega)",
+    ("resonance", None): "look above 1000 rad/s: a resonance at the input raises the ratio by tens of dB "
+                         "near its frequency (sample fast: the step and sines of Sect. II at 20-50 us)",
+    ("gain", None): "at low frequency (below the pendulum's own dynamics, or a step) the ratio is a "
+                    "constant; is it 1?",
+    ("friction", None): "friction shows where the motion is slow and large (the long step, a free swing): "
+                        "fit r_c and r_v to a long step; input effects leave the ratio of a small fast "
+                        "sine unchanged",
+    ("none", None): "before you name an effect, compare its fit with the nominal model's: does it "
+                    "improve the fit by more than the noise (and the rig's small parameter deviations) "
+                    "would?",
+}
+
+
+def _units_hint(cause, name, got, true):
+    r = got / true if true else np.inf
+    for factor, text in ((1e3, "in ms instead of s"), (2 * np.pi, "in rad/s where Hz... or the other "
+                                                                  "way: omega is in rad/s"),
+                         (1 / (2 * np.pi), "in Hz instead of rad/s"), (1e-3, "in ks?")):
+        if np.isclose(r, factor, rtol=0.1):
+            return f"{name} looks like it is {text}" if factor != 2 * np.pi else (
+                f"{name} is 2 pi too large: give the angular frequency in rad/s, not 2 pi times it")
+    if cause == "resonance" and name == "k" and np.isclose(got, true + 1, rtol=0.05):
+        return "k is the k_I of eq. (2.3): the numerator's s^2 coefficient is 1 + k"
+    return None
+
+
+def check_detective(student: str | None, answer) -> Feedback:
+    """Judge ``answer = {"cause": ..., "parameters": {...}}`` (or a function without arguments
+    returning it) for the student's mystery rig.
+
+    The cause must be the hidden one; each parameter must lie within :data:`TOLERANCE` (relative) of
+    the truth. Parameters in SI units, named as the CONTRACT's diagnosis names them (resonance:
+    omega [rad/s], damping, k; delay: tau [s]; actuator_lag: T [s]; gain: factor; friction: r_c
+    [N m], r_v [N m s/rad]; none: {}).
+    """
+    fb = Feedback("the detective")
+    effect, _, _ = variant(student)
+    if callable(answer):                  # a function that makes the answer (so a stub fails here)
+        answer, err = call(fb, answer)
+        if err is not None:
+            return fb
+    if not isinstance(answer, dict) or "cause" not in answer:
+        return fb.fail('answer must be a dict {"cause": ..., "parameters": {...}}')
+    cause = answer["cause"]
+    pars = answer.get("parameters") or {}
+    if cause not in CAUSES:
+        return fb.fail(f"cause {cause!r} is not one of {', '.join(CAUSES)}")
+    if not isinstance(pars, dict):
+        return fb.fail("parameters must be a dict {name: value}")
+    if cause != effect.cause:
+        hint = _HINT.get((cause, effect.cause)) or _HINT.get((effect.cause, cause)) \
+            or _HINT.get((effect.cause, None))
+        return fb.fail(f"{cause!r} is not what this rig hides. {hint}")
+    if cause == "none":
+        return fb.note("no effect: right, the differences are the rig's small parameter deviations "
+                       "and the encoder noise")
+    want = set(effect.parameters)
+    if set(pars) != want:
+        return fb.fail(f"a {cause} has the parameters {', '.join(sorted(want))}; got "
+                       f"{', '.join(sorted(pars)) or 'none'}")
+    for name in sorted(want):
+        true, tol = effect.parameters[name], TOLERANCE[(cause, name)]
+        try:
+            got = float(pars[name])
+        except (TypeError, ValueError):
+            return fb.fail(f"{name} must be a number, got {pars[name]!r}")
+        if abs(got - true) <= tol * abs(true):
+            continue
+        hint = _units_hint(cause, name, got, true)
+        fb.fail(f"{name} = {got:.4g} is further than {100 * tol:.0f} % from what this rig's data "
+                "determine" + (f": {hint}" if hint else
+                               (": too large" if got > true else ": too small")
+                               + "; sharpen the experiment where the effect shows most"))
+    if fb.passed:
+        fb.note(f"the cause is right and every parameter within the tolerance the course's own "
+                f"diagnosis achieves ({', '.join(f'{n} {100 * TOLERANCE[(cause, n)]:.0f} %' for n in sorted(want))})")
+    return fb
+
+
+# --- where TOLERANCE comes from ----------------------------------------------------------------------
+
+def study_ids(n_per_cause: int = 6, causes=CAUSES[:-1]):
+    """Ids ``"study-<i>"`` whose variants give ``n_per_cause`` of each cause, round-robin over the
+    causes (so that a study cut short still covers all of them)."""
+    found = {c: [] for c in causes}
+    i = 0
+    while any(len(v) < n_per_cause for v in found.values()):
+        sid = f"study-{i}"
+        i += 1
+        c = variant(sid)[0].cause
+        if c in found and len(found[c]) < n_per_cause:
+            found[c].append(sid)
+    return [found[c][k] for k in range(n_per_cause) for c in causes]
+
+
+def tolerance_study(ids, out=None):
+    """Relative errors of the course's diagnosis on the Sect. II protocol for the variants ``ids``.
+
+    Each rig records :data:`~pendcon_course.refrig.SECTION_II_PLAN` and
+    :func:`~pendcon_course.identification.diagnose` diagnoses it. Returns ``{(cause, name): [relative
+    error, ...]}`` and the list of wrong causes; ``out`` (a callable) gets one line per variant.
+    ``3 * RMS`` of each list, rounded up, is :data:`TOLERANCE` (slow: 5-10 s per variant).
+    """
+    from ..identification import diagnose
+    from ..refrig import section_ii_experiments
+    errors, wrong = {}, []
+    for sid in ids:
+        eff, dev, seed = variant(sid)
+        recs = list(section_ii_experiments(ReferenceRig(seed=seed, effect=eff, deviations=dev)).values())
+        d = diagnose(recs)
+        if d.cause != eff.cause:
+            wrong.append((sid, eff, d.cause))
+        else:
+            for name, true in eff.parameters.items():
+                errors.setdefault((eff.cause, name), []).append((d.parameters[name] - true) / true)
+        if out is not None:
+            out(f"{sid} {eff.cause} {eff.parameters} -> {d.cause} {d.parameters}")
+    return errors, wrong
+
+
+__doc__ += """
+Tolerance study
+---------------
+``tolerance_study(study_ids(6))`` (the course's diagnosis, Sect. II protocol, 6 variants per cause):
+see ``TOLERANCE`` for the resulting numbers.
+"""
