@@ -15,7 +15,26 @@ from pendcon_course.linearize import up_up
 
 SOLUTIONS = sorted(glob.glob(os.path.join(ROOT, "solutions", "*.ipynb")))
 MINE = [p for p in SOLUTIONS if os.path.basename(p)[:4] in ("ex01", "ex02", "ex03", "ex04")]
+SLOW = ("ex02_detective.ipynb", "ex02_delay_vs_lag.ipynb")   # simulate experiments / run diagnoses
 _run = run_notebook
+
+
+def solution_ns(name: str, student_id: str = "test") -> dict:
+    """The namespace of a solution notebook's code cells except grade and SOLUTION ONLY cells (the
+    student's functions, to build typical wrong answers from)."""
+    ns = {"__name__": "__main__"}
+    for cell in nbformat.read(os.path.join(ROOT, "solutions", name), as_version=4).cells:
+        if cell.cell_type != "code" or cell.metadata.get("nbgrader", {}).get("grade"):
+            continue
+        if cell.source.lstrip().startswith("# SOLUTION ONLY"):
+            continue
+        src = cell.source.replace('STUDENT_ID = ""', f"STUDENT_ID = {student_id!r}", 1)
+        exec(compile(src, name, "exec"), ns)  # noqa: S102 - the course's own notebooks
+    return ns
+
+
+def _slow_marked(paths):
+    return [pytest.param(p, marks=pytest.mark.slow) if os.path.basename(p) in SLOW else p for p in paths]
 
 
 def test_there_are_exercises_and_they_are_up_to_date():
@@ -23,17 +42,43 @@ def test_there_are_exercises_and_they_are_up_to_date():
     assert stale() == []
 
 
-@pytest.mark.parametrize("path", MINE, ids=os.path.basename)
-def test_solutions_pass(path):
-    shown = _run(path)
+def test_every_course_notebook_01_04_has_two_exercises():
+    names = [os.path.basename(p) for p in MINE]
+    for nn in ("01", "02", "03", "04"):
+        assert len([n for n in names if n.startswith(f"ex{nn}_")]) >= 2, names
+
+
+@pytest.mark.parametrize("path", _slow_marked(MINE), ids=os.path.basename)
+@pytest.mark.parametrize("student", ["alice", "bob", "x9"])
+def test_solutions_pass(path, student):
+    shown = _run(path, student)
     assert shown and all(fb.passed for fb in shown), shown
 
 
 @pytest.mark.parametrize("path", MINE, ids=os.path.basename)
 def test_student_versions_run_and_say_not_yet(path):
-    shown = _run(os.path.join(ROOT, "exercises", os.path.basename(path)))
+    shown = _run(os.path.join(ROOT, "exercises", os.path.basename(path)))   # no exception escapes
     assert shown and not any(fb.passed for fb in shown)
-    assert "NotImplementedError" in str(shown[0])
+    assert all("NotImplementedError" in str(fb) for fb in shown), shown
+
+
+@pytest.mark.parametrize("path", MINE, ids=os.path.basename)
+def test_nbgrader_metadata_and_a_free_text_answer(path):
+    nb = nbformat.read(path, as_version=4)
+    meta = [c.metadata["nbgrader"] for c in nb.cells if "nbgrader" in c.metadata]
+    ids = [m["grade_id"] for m in meta]
+    assert len(ids) == len(set(ids)), ids
+    grades = [m for m in meta if m["grade"]]
+    assert grades and all(m["points"] > 0 for m in grades)
+    assert all(m["schema_version"] == 3 for m in meta)
+    for c in nb.cells:
+        if c.cell_type == "code" and "BEGIN SOLUTION" in c.source:
+            assert c.metadata["nbgrader"]["solution"], c.source[:60]
+    text = [c for c in nb.cells if c.cell_type == "markdown" and c.metadata.get("nbgrader", {}).get("solution")]
+    assert text and all("Rubric" in c.source for c in text)
+    if any("STUDENT_ID" in c.source for c in nb.cells):
+        first = next(c for c in nb.cells if c.cell_type == "code")
+        assert first.source.startswith('STUDENT_ID = ""')
 
 
 @pytest.mark.parametrize("mark", ["#", "###"])

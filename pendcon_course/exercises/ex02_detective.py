@@ -26,6 +26,8 @@ Graders:
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..dataio import Record
@@ -148,16 +150,20 @@ def effect_response(cause: str, parameters: dict, omega) -> np.ndarray:
 
 # --- the ratio table, checked on fresh data ---------------------------------------------------------
 
-_CHECK_RIGS = (Effect("delay", {"tau": 0.012}), Effect("actuator_lag", {"T": 0.008}),
-               Effect("gain", {"factor": 0.8}))
+_CHECK_RIGS = (Effect("actuator_lag", {"T": 0.008}), Effect("gain", {"factor": 0.8}),
+               Effect("delay", {"tau": 0.012}))
+# the lag first: for |E| = 1 (a delay) an inverted ratio and a conjugated one look the same
 _CHECK_OMEGAS = (40.0, 120.0, 300.0)
 REL_TOL_RATIO = 0.05
 """A ratio is right within 5 % of |E| plus four lock-in standard deviations (a rig without parameter
 deviations, so E(j omega) is the truth up to noise and the small-swing nonlinearity)."""
 
 
-def _fresh_sines(rng):
-    """Sine records at three frequencies from each check rig, with the lock-in std of the ratio."""
+@lru_cache(maxsize=4)
+def _fresh_sines(seed: int):
+    """Sine records at three frequencies from each check rig, and the lock-in std of their ratio
+    (cached: the same seed makes the same records)."""
+    rng = np.random.default_rng(seed)
     out = []
     for eff in _CHECK_RIGS:
         rig = ReferenceRig(seed=int(rng.integers(2 ** 31)), effect=eff, deviations={})
@@ -165,8 +171,8 @@ def _fresh_sines(rng):
             amp = 2.0 if w < 100 else 5.0
             rec = rig.sine(amplitude=amp, frequency=w, sample_time=1e-3 if w < 200 else 2e-4,
                            duration=max(1.0, 30 * 2 * np.pi / w) if w < 200 else 0.4)
-            out.append((eff, w, rec))
-    return out
+            out.append((eff, w, rec, _course_ratio(rec)[1]))
+    return tuple(out)
 
 
 def _course_ratio(rec):
@@ -183,9 +189,10 @@ def check_ratio_table(func, seed: int = 0) -> Feedback:
     """``func(records) -> {omega [rad/s]: complex measured / simulated}`` for sine records, checked
     on fresh sines of three rigs with known effects (a delay, a lag, a gain) against E(j omega)."""
     fb = Feedback("ratio table (lock-in, measured / simulated)")
-    data = _fresh_sines(np.random.default_rng(seed))
+    data = _fresh_sines(seed)
     for eff in _CHECK_RIGS:
-        recs = [r for e, _, r in data if e is eff]
+        recs = [r for e, _, r, _ in data if e is eff]
+        sds = [sd for e, _, _, sd in data if e is eff]
         table, err = call(fb, func, recs)
         if err is not None:
             return fb
@@ -193,7 +200,7 @@ def check_ratio_table(func, seed: int = 0) -> Feedback:
             return fb.fail(f"return a dict {{omega: ratio}} with one entry per sine record "
                            f"({len(recs)} here); got {type(table).__name__}"
                            + (f" of {len(table)}" if hasattr(table, "__len__") else ""))
-        for w, rec in zip(_CHECK_OMEGAS, recs):
+        for w, rec, sd in zip(_CHECK_OMEGAS, recs, sds):
             key = next((k for k in table if np.isclose(float(k), w, rtol=1e-6)), None)
             if key is None:
                 keys = sorted(float(k) for k in table)
@@ -207,7 +214,6 @@ def check_ratio_table(func, seed: int = 0) -> Feedback:
                 return fb.fail(f"the ratio at {w:g} rad/s must be one complex number (amplitude and "
                                f"phase), got {table[key]!r}")
             E = complex(effect_response(eff.cause, eff.parameters, np.array([w]))[0])
-            _, sd = _course_ratio(rec)
             tol = REL_TOL_RATIO * abs(E) + 4 * sd
             if abs(R - E) <= tol:
                 continue
@@ -231,7 +237,7 @@ def check_ratio_table(func, seed: int = 0) -> Feedback:
                            "pendulum from the sine's start-up leaks into a plain cos/sin fit: skip the "
                            "start (say the first 30 %) and fit an offset and a slow drift (low-order "
                            "polynomial) together with cos and sin")
-    fb.note(f"matches E(j omega) of a known delay, lag and gain on fresh sines at "
+    fb.note(f"matches E(j omega) of a known lag, gain and delay on fresh sines at "
             f"{', '.join(f'{w:g}' for w in _CHECK_OMEGAS)} rad/s")
     return fb
 

@@ -48,7 +48,9 @@ def check_h2_design(K, student: str | None = None) -> Feedback:
     if ro > s["rolloff_max"]:
         return fb.fail(f"T_i rolls off with {ro:.0f} dB/decade over 1e3..1e4 rad/s; the spec asks for "
                        f"{s['rolloff_max']:.0f} or steeper. Differentiators (pole placement, LQ) give "
-                       "about -40: an observer (the Kalman filter of the H2 design) rolls off faster")
+                       "about -40; the Kalman filter of an H2 design gives -60 if its poles lie below "
+                       "the band: a fast filter (large sigma_w) keeps its gain up to there, choose a "
+                       "smaller sigma_w")
     judge(fb, K, s, plants)
     if not fb.passed:
         return fb
