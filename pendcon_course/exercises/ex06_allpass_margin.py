@@ -5,7 +5,7 @@ closed loop u = K y on the extended plant with G_el(s) = (1 - T_A s)/(1 + T_A s)
 is stable for every T_A' in (0, T_A] (``numpy.inf`` if it stays stable up to :data:`T_MAX`). The grader
 calls it on fresh controllers (the course's H-infinity, mu and H2 designs and an H-infinity design
 with the student's own W2 corner) and checks the answer by closed-loop eigenvalues
-(:func:`pendcon_course.evaluation.is_stable`): stable at 0.97 T_A and below, unstable at 1.03 T_A.
+(:func:`pendcon_course.evaluation.is_stable`): stable at 0.3, 0.7 and 0.97 T_A, unstable at 1.03 T_A.
 """
 from __future__ import annotations
 
