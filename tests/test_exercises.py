@@ -84,7 +84,7 @@ def test_nbgrader_metadata_and_a_free_text_answer(path):
 @pytest.mark.parametrize("mark", ["#", "###"])
 def test_strip_solution_keeps_indentation_and_rejects_unclosed_blocks(mark):
     src = f"def f():\n    {mark} BEGIN SOLUTION\n    return 1\n    {mark} END SOLUTION\nx = 2"
-    assert strip_solution(src) == 'def f():\n    raise NotImplementedError("your code here")\nx = 2'
+    assert strip_solution(src) == "def f():\n    # YOUR CODE HERE\n    raise NotImplementedError()\nx = 2"
     with pytest.raises(ValueError, match="never closed"):
         strip_solution(f"{mark} BEGIN SOLUTION\nx = 1")
     with pytest.raises(ValueError, match="without"):
@@ -124,9 +124,9 @@ def test_student_notebook_keeps_nbgrader_metadata_and_replaces_answers():
     assert len(st.cells) == 6                                     # the SOLUTION ONLY cell is dropped
     assert [c.metadata for c in st.cells] == [c.metadata for c in nb.cells[:6]]
     assert [c.get("id") for c in st.cells] == [c.get("id") for c in nb.cells[:6]]
-    assert st.cells[1].source == 'def f(x):\n    raise NotImplementedError("your code here")'
+    assert st.cells[1].source == "def f(x):\n    # YOUR CODE HERE\n    raise NotImplementedError()"
     assert st.cells[1].execution_count is None and st.cells[1].outputs == []
-    assert st.cells[2].source == 'raise NotImplementedError("your code here")'  # nbgrader: whole cell
+    assert st.cells[2].source == "# YOUR CODE HERE\nraise NotImplementedError()"  # nbgrader: whole cell
     assert st.cells[3].source == "assert f(1) == 1"
     assert st.cells[4].source == "YOUR ANSWER HERE"                # the rubric is not shown
     assert st.cells[5].source == "Say why.\nYOUR ANSWER HERE"
@@ -152,13 +152,14 @@ def test_build_and_check_name_the_notebook_on_a_bad_marker(tmp_path, capsys):
         b.build(str(tmp_path))
 
 
-def test_require_raises_not_yet_rendered_without_traceback():
+def test_require_raises_not_yet_rendered_without_traceback(capsys):
     fb = Feedback("x").fail("a hint")
     with pytest.raises(NotYet) as info:
         fb.require()
     assert info.value._render_traceback_() == ["x: NOT YET", "  - a hint"]
-    ok = Feedback("y")
-    assert ok.require() is ok
+    ok = Feedback("y").note("fine")
+    assert ok.require() is None          # printed, not displayed: nbgrader reads a value as credit
+    assert capsys.readouterr().out == "y: PASSED\n  - fine\n"
 
 
 def _true_linearization(p):

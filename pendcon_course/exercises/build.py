@@ -5,7 +5,7 @@ notebooks (``nbgrader generate_assignment`` makes the same student version):
 
 * In a code cell, everything between a line ``### BEGIN SOLUTION`` and a line ``### END SOLUTION``
   (``# BEGIN SOLUTION`` / ``# END SOLUTION`` are accepted too) is replaced by
-  ``raise NotImplementedError("your code here")`` at the same indentation.
+  ``# YOUR CODE HERE`` and ``raise NotImplementedError()`` (nbgrader's stub) at the same indentation.
 * Lines between ``### BEGIN HIDDEN TESTS`` and ``### END HIDDEN TESTS`` are dropped (graders' extra
   checks that only the instructor's copy runs).
 * A cell whose nbgrader metadata says ``"solution": true`` but that holds no solution markers is
@@ -32,7 +32,7 @@ __all__ = ["strip_solution", "strip_markdown", "student_notebook", "build", "sta
            "main"]
 
 ONLY = "# SOLUTION ONLY"
-STUB = 'raise NotImplementedError("your code here")'
+STUB = "# YOUR CODE HERE\nraise NotImplementedError()"  # nbgrader's code stub, so both tools write the same
 TEXT_STUB = "YOUR ANSWER HERE"
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -147,15 +147,30 @@ def stale(root: str = ROOT) -> list[str]:
 
 def run_notebook(path: str, student_id: str | None = None) -> list:
     """Execute a notebook's code cells in one namespace, as a student would (without Jupyter), and
-    return the :class:`~.checks.Feedback` of every grade cell: the value a cell's last expression
-    returns, or the feedback of a :class:`~.checks.NotYet` it raises (execution then goes on, as
-    nbgrader's autograde does). Any other exception propagates. ``student_id`` replaces the first
+    return every :class:`~.checks.Feedback` a grade cell required (``.require()``) or a cell's last
+    expression returns; a :class:`~.checks.NotYet` is caught (execution then goes on, as nbgrader's
+    autograde does). Any other exception propagates. ``student_id`` replaces the first
     ``STUDENT_ID = ...`` line (the personal variant). For tests of the graders."""
+    from .checks import Feedback
+
+    ns, shown = {"__name__": "__main__"}, []
+    required = Feedback.require
+
+    def record(fb):
+        shown.append(fb)
+        return required(fb)
+    Feedback.require = record
+    try:
+        _exec_cells(path, student_id, ns, shown)
+    finally:
+        Feedback.require = required
+    return shown
+
+
+def _exec_cells(path, student_id, ns, shown):
     import ast
 
     from .checks import Feedback, NotYet
-
-    ns, shown = {"__name__": "__main__"}, []
     for cell in nbformat.read(path, as_version=4).cells:
         if cell.cell_type != "code":
             continue
@@ -168,11 +183,10 @@ def run_notebook(path: str, student_id: str | None = None) -> list:
         try:
             exec(compile(tree, path, "exec"), ns)  # noqa: S102 - the course's own notebooks
             value = eval(compile(ast.Expression(last.value), path, "eval"), ns) if last else None
-        except NotYet as exc:
-            value = exc.feedback
-        if isinstance(value, Feedback):
+        except NotYet:
+            value = None          # recorded by require()
+        if isinstance(value, Feedback) and all(value is not f for f in shown):
             shown.append(value)
-    return shown
 
 
 def main(argv=None) -> int:

@@ -4,7 +4,7 @@ student's function and turns its failure into a hint) and :class:`NotYet`.
 The graders themselves live in one module per exercise (``ex01_linearization`` ...); they call a
 student's function on fresh inputs and check properties, not variables, and say what is likely wrong.
 
-In a notebook a grade cell ends with ``check_...(...).require()``: a passed check displays its
+In a notebook a grade cell ends with ``check_...(...).require()``: a passed check prints its
 report; a failed one raises :class:`NotYet`, which Jupyter shows as the report alone (no
 traceback) and nbgrader's autograde counts as a failed grade cell (zero points).
 """
@@ -44,11 +44,14 @@ class Feedback:
         self.messages.append(msg)
         return self
 
-    def require(self) -> "Feedback":
-        """``self`` if passed, else raise :class:`NotYet` (for nbgrader's grade cells)."""
+    def require(self) -> None:
+        """Print the report if passed, else raise :class:`NotYet` (for nbgrader's grade cells).
+
+        It returns nothing: a grade cell's displayed value (an ``execute_result``) is what nbgrader
+        reads as *partial credit*, so a passed check is printed (a stream output, full points)."""
         if not self.passed:
             raise NotYet(self)
-        return self
+        print(self)
 
     def __str__(self):
         head = f"{self.name}: {'PASSED' if self.passed else 'NOT YET'}"
