@@ -49,7 +49,12 @@ def emulator():
 def open_rig(kind, emulator, **kw):
     if kind == "sim":
         return connect(seed=3, **kw).open()
-    return connect(emulator.url, timeout=2.0, **kw).open()
+    rig = connect(emulator.url, timeout=2.0, **kw).open()
+    # the emulator stays powered across connections (protocol section 7): a test starts from a
+    # cleared device with the pendulum at rest, as the previous test may have left a latch or a swing
+    rig.reset()
+    rig.place("down-down")
+    return rig
 
 
 def stabilising_controller():

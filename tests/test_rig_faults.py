@@ -16,7 +16,7 @@ from pendcon_course.rig import RigError, RigWarning, connect
 from pendcon_course.rig import protocol as P
 from pendcon_course.rig.experiment import Experiment, waveform
 from pendcon_course.rig.faultproxy import FaultProxy
-from tests.rig_helpers import _limit, emulator  # noqa: F401
+from tests.rig_helpers import _limit, emulator, open_rig  # noqa: F401
 
 
 @pytest.fixture
@@ -27,7 +27,10 @@ def proxy(emulator):  # noqa: F811
 
 
 def _rig(proxy, **kw):
-    return connect(proxy.url, timeout=kw.pop("timeout", 2.0), **kw).open()
+    rig = connect(proxy.url, timeout=kw.pop("timeout", 2.0), **kw).open()
+    rig.reset()                     # the emulator keeps latches across connections (section 7)
+    rig.place("down-down")
+    return rig
 
 
 def _assert_all_samples(rec, n, amplitude=1.0, ts=1e-3):
@@ -70,7 +73,7 @@ def test_damaged_commands_are_retried_and_run_once(proxy, emulator, action, tmp_
 
 
 def test_garbage_bytes_then_commands_work(emulator):  # noqa: F811
-    rig = connect(emulator.url).open()
+    rig = open_rig("emulator", emulator)
     try:
         rig.port.write(bytes([0xA5, 0xFF, 0xFF]) + b"\x00garbage\xa5\x05\x00" + bytes(range(256)))
         rig.arm()
@@ -80,7 +83,7 @@ def test_garbage_bytes_then_commands_work(emulator):  # noqa: F811
 
 
 def test_out_of_range_and_nan_commands_end_safe(emulator):  # noqa: F811
-    rig = connect(emulator.url).open()
+    rig = open_rig("emulator", emulator)
     try:
         rig.arm()
         rig.write(2.0)
@@ -194,10 +197,15 @@ def test_disconnect_mid_run_leaves_a_valid_file(proxy, emulator, tmp_path):  # n
     while emulator.device is not None and emulator.device.last_u != 0.0 and time.monotonic() < deadline:
         time.sleep(0.01)
     assert emulator.device.last_u == 0.0
-    again = connect(emulator.url).open()                 # a new connection boots disarmed
+    again = connect(emulator.url).open()                 # the device did not reboot: still latched
     try:
         st = again.status()
-        assert not st.armed and st.fault == "none"
+        assert not st.armed and st.fault == "host disconnected"
+        with pytest.raises(RigError, match="latched"):
+            again.arm()
+        again.reset()
+        again.arm()
+        assert again.status().armed
     finally:
         again.close()
 
@@ -215,7 +223,7 @@ def test_latency_makes_the_host_loop_refuse(proxy):
 
 
 def test_host_loop_controller_nan_ends_safe(emulator, tmp_path):  # noqa: F811
-    rig = connect(emulator.url).open()
+    rig = open_rig("emulator", emulator)
     try:
         calls = []
 

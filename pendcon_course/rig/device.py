@@ -1,8 +1,8 @@
 """The rig's device logic (what the firmware does), running the reference rig as its pendulum.
 
-This is the reference implementation of the device side of ``docs/rig-protocol.md``: the simulated
-rig calls it directly, the emulator puts it behind the wire protocol, and a firmware author can read
-it as executable pseudo-code. One call of :meth:`Device.tick` is one sample period:
+This is the Python device side of ``docs/rig-protocol.md`` (protocol version 1): the simulated rig
+calls it directly and the emulator puts it behind the wire protocol. Commands are handled between
+periods; one call of :meth:`Device.tick` is one sample period:
 
 1. watchdog: armed and the host silent for longer than the watchdog time -> latch, output 0;
 2. read both encoders (counts);
@@ -13,7 +13,10 @@ it as executable pseudo-code. One call of :meth:`Device.tick` is one sample peri
 5. apply it for one period; the sample (with the current) goes to the stream and, during an
    experiment, to the experiment buffer (RESEND serves it again).
 
-The device boots disarmed; an experiment's end (done, stopped or fault) disarms it.
+The device boots disarmed; an experiment's end (done, stopped or fault) disarms it. An experiment
+ended by a command (ESTOP, STOP, DISARM, HELLO) or a disconnect between periods ends in the next
+period: that sample, with u = 0, is the last one in the experiment buffer (as for a fault found in
+a period). ARM sets the angle reference: each joint's multiple of pi nearest its reading.
 """
 from __future__ import annotations
 
@@ -27,19 +30,38 @@ from ..refrig import ReferenceRig
 from . import protocol as P
 from .experiment import DiscreteController, Experiment, disturbance, waveform
 
-__all__ = ["Device", "SimulatedPendulum", "DeviceError", "DEFAULT_WATCHDOG", "DEFAULT_ANGLE_LIMIT"]
+__all__ = ["Device", "SimulatedPendulum", "DeviceError", "DEFAULT_WATCHDOG", "DEFAULT_ANGLE_LIMIT",
+           "PI_F32", "RESEND_MAX", "START_WINDOW", "reference_angle"]
 
 DEFAULT_WATCHDOG = 0.1
 """[s] host silence after which the device zeroes its output (ten 10 ms heartbeat periods: a Python
 host on a loaded machine misses a few; ARM can set it as low as three sample periods)."""
 DEFAULT_ANGLE_LIMIT = 1.0
 """[rad] largest |phi - phi_eq| and |delta - delta_eq| while armed."""
+PI_F32 = float(np.float32(math.pi))
+"""[rad] pi rounded to float32 (3.14159274 > pi): the largest angle_limit ARM accepts."""
+RESEND_MAX = 1000
+"""Most samples one RESEND asks for."""
+START_WINDOW = 0.1
+"""[rad] START needs both joints this close to the experiment's equilibrium (or the angle limit,
+if smaller)."""
 _SEGMENT = 2000
 """Samples per simulator segment (bounds the per-sample cost of the chunked simulator)."""
 
 
 def _f32(v: float) -> float:
     return float(np.float32(v))
+
+
+def reference_angle(angle: float) -> float:
+    """The multiple of pi [rad] nearest ``angle`` [rad]: a joint's equilibrium as ARM sees it
+    (even multiples hang, odd ones stand)."""
+    return math.pi * round(angle / math.pi)
+
+
+def _eq_name(phi_ref: float, delta_ref: float) -> str:
+    up = (round(phi_ref / math.pi) % 2, round(delta_ref / math.pi) % 2)
+    return {(0, 0): "down-down", (1, 0): "up-up", (0, 1): "down-up", (1, 1): "up-down"}[up]
 
 
 class DeviceError(Exception):
@@ -150,7 +172,10 @@ class Device:
         self.k = -1
         self.buffer: list = []
         self.eq = "down-down"
+        self.ref_phi, self.ref_delta = 0.0, 0.0   # [rad] angle reference (set by ARM and START)
         self.last_contact = None
+        self._pending = None      # (reason, fault) of an experiment ended between periods
+        self._in_tick = False
         self.ended: _End | None = None
         self.events: list = []    # (fault code, message) to report
         self.last_u = 0.0
@@ -168,7 +193,20 @@ class Device:
 
     @property
     def running(self) -> bool:
+        """An experiment is running (or ends in the next period)."""
         return self.exp is not None
+
+    def _stop_output(self) -> None:
+        self.armed = False
+        self.u_cmd = 0.0
+        self.last_u = 0.0         # the amplifier gets 0 at once, not at the next period
+
+    def _finish(self, reason: int, fault: int) -> None:
+        """End the running experiment: at once inside a period, else in the next period."""
+        if self._in_tick:
+            self._end(reason, fault)
+        elif self._pending is None:
+            self._pending = (reason, fault)
 
     # ----- commands -----
     def contact(self, now: float) -> None:
@@ -177,40 +215,54 @@ class Device:
 
     def arm(self, now: float, watchdog: float = DEFAULT_WATCHDOG, u_limit: float | None = None,
             angle_limit: float = DEFAULT_ANGLE_LIMIT) -> None:
+        """ARM: checks in the order of the protocol (7, 5, 6, 4); sets the angle reference."""
         u_limit = self.u_max if u_limit is None else u_limit
+        if self.running:
+            raise DeviceError(7, "ARM refused: an experiment is running")
         if not P.finite(watchdog, u_limit, angle_limit):
             raise DeviceError(5, "ARM: watchdog, u_limit and angle_limit must be finite")
-        if not (3 * self.idle_ts <= watchdog <= 10.0):
+        if not (_f32(3 * self.idle_ts) <= watchdog <= 10.0):
             raise DeviceError(6, f"ARM: watchdog {watchdog} s outside [{3 * self.idle_ts}, 10] s")
-        if not (0 < u_limit <= self.u_max):
+        if not (0 < u_limit <= _f32(self.u_max)):
             raise DeviceError(6, f"ARM: u_limit {u_limit} V outside (0, {self.u_max}] V")
-        if not (0 < angle_limit <= math.pi):
+        if not (0 < angle_limit <= PI_F32):
             raise DeviceError(6, f"ARM: angle_limit {angle_limit} rad outside (0, pi]")
         if self.fault:
             raise DeviceError(4, f"ARM refused: fault latched ({P.FAULTS[self.fault]}); send RESET first")
         self.watchdog, self.u_limit, self.angle_limit = watchdog, u_limit, angle_limit
         self.watchdog_latched = False
         self.u_cmd, self.ref = 0.0, -1
+        phi_c, delta_c = self.pend.counts()
+        self.ref_phi, self.ref_delta = reference_angle(phi_c * self.res), reference_angle(delta_c * self.res)
+        self.eq = _eq_name(self.ref_phi, self.ref_delta)
         self.last_contact = now
         self.armed = True
 
     def disarm(self) -> None:
-        self.armed = False
-        self.u_cmd = 0.0
-        self.last_u = 0.0         # the amplifier gets 0 at once, not at the next period
+        self._stop_output()
         if self.running:
-            self._end(1, 0)
+            self._finish(1, 0)
 
     def estop(self, code: int = 1, message: str = "") -> None:
         """Latch the e-stop: output 0, disarmed, until RESET."""
-        self.armed = False
-        self.u_cmd = 0.0
-        self.last_u = 0.0
+        self._stop_output()
         if not self.fault:
             self.fault = code
             self.events.append((code, message or P.FAULTS.get(code, "fault")))
         if self.running:
-            self._end(2, code)
+            self._finish(2, code)
+
+    def disconnect(self) -> None:
+        """The transport says the host is gone: armed (or running), latch fault 5; else nothing."""
+        if self.armed or self.running:
+            self.estop(5, "host disconnected")
+
+    def hello(self) -> None:
+        """HELLO starts a session: disarm (a running experiment ends, reason 1), forget the
+        controller and the last SET_VOLTAGE; latches and the experiment buffer are kept."""
+        self.disarm()
+        self.controller = None
+        self.ref = -1
 
     def reset(self) -> None:
         """Clear latched faults (the device stays disarmed)."""
@@ -220,17 +272,20 @@ class Device:
         self.watchdog_latched = False
 
     def set_voltage(self, u: float, ref: int = -1) -> None:
+        """SET_VOLTAGE: checks in the order 5, 4, 3, 7, 6; refused for its value (5, 6) it also
+        sets the commanded output to 0."""
         if not math.isfinite(u):
             self.u_cmd = 0.0
             raise DeviceError(5, "SET_VOLTAGE: value not finite; output set to 0")
+        if self.fault:
+            raise DeviceError(4, f"SET_VOLTAGE refused: fault latched ({P.FAULTS[self.fault]})")
+        if not self.armed:
+            raise DeviceError(3, "SET_VOLTAGE refused: not armed")
+        if self.running and self.exp.kind != "host_loop":
+            raise DeviceError(7, "SET_VOLTAGE refused: an experiment is running")
         if abs(u) > self.u_limit:
             self.u_cmd = 0.0
             raise DeviceError(6, f"SET_VOLTAGE: {u:g} V outside +-{self.u_limit:g} V; output set to 0")
-        if not self.armed:
-            raise DeviceError(4 if self.fault else 3, "SET_VOLTAGE refused: not armed"
-                              + (f" ({P.FAULTS[self.fault]} latched)" if self.fault else ""))
-        if self.running and self.exp.kind != "host_loop":
-            raise DeviceError(7, "SET_VOLTAGE refused: an experiment is running")
         self.u_cmd, self.ref = _f32(u), int(ref)
 
     def load_controller(self, A, B, C, D, y0, sample_time: float | None = None) -> None:
@@ -243,53 +298,69 @@ class Device:
                                              np.array(y0, float), sample_time or 0.0)
 
     def start(self, exp: Experiment) -> None:
+        """START (the layout, finiteness and values are checked by whoever built ``exp``):
+        checks 7, 4, 3, then the device's limits (6), the controller (8), the equilibrium (9)."""
         if self.running:
             raise DeviceError(7, "START refused: an experiment is running")
         if self.fault:
             raise DeviceError(4, f"START refused: fault latched ({P.FAULTS[self.fault]}); RESET, ARM")
         if not self.armed:
             raise DeviceError(3, "START refused: not armed")
-        if exp.sample_time < self.min_ts:
-            raise DeviceError(6, f"START: sample time {exp.sample_time} s below {self.min_ts} s")
-        if exp.n_samples > self.buffer_samples:
-            raise DeviceError(6, f"START: {exp.n_samples} samples exceed the buffer "
-                                 f"({self.buffer_samples})")
+        self.check_limits(exp.sample_time, exp.n_samples)
         if exp.kind == "closed_loop":
             if self.controller is None:
                 raise DeviceError(8, "START refused: closed loop without a loaded controller")
             exp.controller = self.controller
         phi_c, delta_c = self.pend.counts()
         phi_e, delta_e = EQUILIBRIA[exp.equilibrium]
-        window = min(0.1, self.angle_limit)
+        window = min(START_WINDOW, self.angle_limit)
         if abs(phi_c * self.res - phi_e) > window or abs(delta_c * self.res - delta_e) > window:
             raise DeviceError(9, f"START refused: the pendulum is not within {window} rad of "
-                                 f"{exp.equilibrium}")
+                                 f"{exp.equilibrium} (phi = {phi_c * self.res:.3f}, delta = "
+                                 f"{delta_c * self.res:.3f} rad)")
         self.exp, self.k, self.buffer, self.ended = exp, 0, [], None
         self.eq = exp.equilibrium
+        self.ref_phi, self.ref_delta = phi_e, delta_e
         self.xk = np.zeros(self.controller.nstates) if exp.kind == "closed_loop" else None
         if exp.kind == "host_loop":
             self.u_cmd, self.ref = 0.0, -1
         self.pend.set_sample_time(exp.sample_time)
 
+    def check_limits(self, sample_time: float, n_samples: int) -> None:
+        """NAK 6 unless min_sample_time <= sample_time and 2 <= n_samples <= buffer_samples."""
+        if sample_time < self.min_ts:
+            raise DeviceError(6, f"START: sample time {sample_time} s below {self.min_ts} s")
+        if not 2 <= n_samples <= self.buffer_samples:
+            raise DeviceError(6, f"START: {n_samples} samples outside [2, {self.buffer_samples}] "
+                                 f"(the buffer)")
+
     def stop(self) -> None:
         if self.running:
-            self._end(1, 0)
+            self._stop_output()
+            self._finish(1, 0)
 
     def place(self, equilibrium: str) -> None:
         if not self.simulated:
             raise DeviceError(10, "SIM_PLACE: not a simulated device")
         if self.running:
             raise DeviceError(7, "SIM_PLACE refused: an experiment is running")
+        if self.armed:
+            raise DeviceError(11, "SIM_PLACE refused while armed: DISARM first")
         self.pend.place(equilibrium)
-        self.eq = equilibrium
 
     def resend(self, k0: int, count: int):
-        """Samples k0 .. k0 + count - 1 of the current or last experiment."""
+        """Samples k0 .. k0 + count - 1 of the current or last experiment (those it has):
+        NAK 6 for count outside 1 .. RESEND_MAX or k0 beyond the samples buffered."""
+        if not 1 <= count <= RESEND_MAX:
+            raise DeviceError(6, f"RESEND: count {count} outside 1 .. {RESEND_MAX}")
+        if k0 >= len(self.buffer):
+            raise DeviceError(6, f"RESEND: sample {k0} not in the buffer ({len(self.buffer)} samples)")
         return self.buffer[k0:k0 + count]
 
     def _end(self, reason: int, fault: int) -> None:
         self.ended = _End(len(self.buffer), reason, fault)
         self.exp = None
+        self._pending = None
         self.armed = False
         self.u_cmd = 0.0
         self.pend.set_sample_time(self.idle_ts)
@@ -301,6 +372,13 @@ class Device:
     # ----- one period -----
     def tick(self, now: float) -> P.Sample:
         """One sample period at watchdog-clock time ``now`` [s]; returns the sample."""
+        self._in_tick = True
+        try:
+            return self._tick(now)
+        finally:
+            self._in_tick = False
+
+    def _tick(self, now: float) -> P.Sample:
         exp = self.exp
         if (self.armed and self.last_contact is not None and now is not None
                 and now - self.last_contact > self.watchdog):
@@ -314,8 +392,7 @@ class Device:
         phi_c, delta_c = self.pend.counts()
         fault_now = self.fault
         if self.armed:
-            phi_e, delta_e = EQUILIBRIA[self.eq]
-            dphi, ddelta = phi_c * self.res - phi_e, delta_c * self.res - delta_e
+            dphi, ddelta = phi_c * self.res - self.ref_phi, delta_c * self.res - self.ref_delta
             if abs(dphi) > self.angle_limit or abs(ddelta) > self.angle_limit:
                 self.estop(2, f"angle limit: |phi - phi_eq| = {abs(dphi):.3f} rad, |delta - delta_eq| "
                               f"= {abs(ddelta):.3f} rad > {self.angle_limit} rad")
@@ -362,7 +439,9 @@ class Device:
         if exp_k >= 0:
             self.buffer.append(s)           # the sample of a fault (u = 0) is the recording's last
             self.k += 1
-            if self.exp is exp and self.k >= exp.n_samples:
+            if self._pending is not None:
+                self._end(*self._pending)
+            elif self.exp is exp and self.k >= exp.n_samples:
                 self._end(0, 0)
             elif self.ended is not None:
                 self.ended.n_samples = len(self.buffer)

@@ -52,6 +52,7 @@ class SerialRig(Rig):
         self._lock = threading.Lock()         # serialises writes and shared state
         self._cv = threading.Condition(self._lock)
         self._seq = 0
+        self._hello_seq = None
         self._replies = {}
         self._pending = set()
         self._samples = {}
@@ -85,16 +86,20 @@ class SerialRig(Rig):
         self._hb = threading.Thread(target=self._heartbeat, name=f"rig-heartbeat {self.url}",
                                     daemon=True)
         self._hb.start()
-        r = self._command(P.HELLO)
+        try:
+            r = self._command(P.HELLO)
+        except RigError as exc:
+            self.close()
+            raise RigError(f"{self.url}: {exc}") from None
         try:
             self._info = P.unpack_info(r)
         except P.ProtocolError as exc:
             self.close()
             raise RigError(f"{self.url}: bad INFO from the device ({exc})") from None
-        if self._info.version != P.PROTOCOL_VERSION:
+        if self._info.version != P.PROTOCOL_VERSION:     # protocol section 8: never guess
             self.close()
-            raise RigError(f"{self.url}: device speaks protocol {self._info.version}, this host "
-                           f"{P.PROTOCOL_VERSION}")
+            raise RigError(f"{self.url}: device speaks protocol version {self._info.version}, this "
+                           f"host version {P.PROTOCOL_VERSION}; not armed, disconnected")
         self.u_limit = self._info.u_max
         return self
 
@@ -193,6 +198,8 @@ class SerialRig(Rig):
                     seq = f.payload[0] | (f.payload[1] << 8)
                     if seq in self._pending:
                         self._replies[seq] = (f.type, f.payload[2:])
+                        if seq == self._hello_seq:      # HELLO refused (another host, bad frame)
+                            self._replies[("info",)] = (f.type, f.payload[2:])
                 self._cv.notify_all()
             elif f.type == P.EXP_END and len(f.payload) == 6:
                 n = int.from_bytes(f.payload[:4], "little")
@@ -212,6 +219,8 @@ class SerialRig(Rig):
         timeout = self.timeout if timeout is None else timeout
         seq = self._send(msg_type, payload, track=True)
         key = ("info",) if msg_type == P.HELLO else seq
+        if msg_type == P.HELLO:
+            self._hello_seq = seq
         try:
             return self._await(msg_type, payload, seq, key, timeout)
         finally:
@@ -286,8 +295,11 @@ class SerialRig(Rig):
         return Status(m.armed, m.fault, m.watchdog, bool(m.flags & P.FLAG["running"]))
 
     def place(self, equilibrium: str) -> None:
-        """Emulator only: put the simulated pendulum at rest at ``equilibrium``."""
+        """Emulator only: put the simulated pendulum at rest at ``equilibrium`` (the device refuses
+        SIM_PLACE while armed, so an armed rig is disarmed first)."""
         code = {v: k for k, v in P.EQUILIBRIA.items()}[equilibrium]
+        if self.status().armed:
+            self.disarm()
         self._command(P.SIM_PLACE, bytes([code]))
 
     def shutdown_emulator(self) -> None:
@@ -314,11 +326,11 @@ class SerialRig(Rig):
         st = self.status()
         if st.fault != "none" and st.fault != P.FAULTS[3]:
             raise RigError(f"{self.url}: fault latched ({st.fault}); call reset() then arm()")
-        if not st.armed:
-            self.arm(self.watchdog, self.u_limit, self.angle_limit)
         sim = bool(self.info().capabilities & 1)
         if sim and (exp.equilibrium != "down-down" or exp.kind in ("closed_loop", "host_loop")):
             self.place(exp.equilibrium)
+        # ARM right before START: it takes the angle reference where the pendulum is now
+        self.arm(self.watchdog, self.u_limit, self.angle_limit)
         if exp.kind == "closed_loop":
             c = exp.controller
             self._command(P.LOAD_CONTROLLER, P.pack_controller(c.A, c.B, c.C, c.D, c.y0))

@@ -140,8 +140,10 @@ class SimulatedRig(Rig):
         self.wait(seconds)
 
     def place(self, equilibrium: str) -> None:
-        """Put the simulated pendulum at rest at ``equilibrium`` (simulation only)."""
+        """Put the simulated pendulum at rest at ``equilibrium`` (simulation only; the device
+        refuses it while armed, so an armed rig is disarmed first)."""
         self._contact()
+        self.dev.disarm()
         self._do(self.dev.place, equilibrium)
 
     def status(self) -> Status:
@@ -152,11 +154,12 @@ class SimulatedRig(Rig):
     def _prepare(self, exp: Experiment):
         dev = self._need()
         self._contact()
-        if not dev.armed:
-            self._do(dev.arm, self._now() if self.realtime else 0.0, self.watchdog, None,
-                     self.angle_limit)
         if exp.equilibrium != "down-down" or exp.kind in ("closed_loop", "host_loop"):
+            dev.disarm()                  # the device refuses SIM_PLACE while armed
             self._do(dev.place, exp.equilibrium)
+        # ARM right before START: it takes the angle reference where the pendulum is now
+        self._do(dev.arm, self._now() if self.realtime else 0.0, self.watchdog, self.u_limit,
+                 self.angle_limit)
         if exp.kind == "closed_loop":
             c = exp.controller
             self._do(dev.load_controller, c.A, c.B, c.C, c.D, c.y0, c.sample_time)
