@@ -1,5 +1,5 @@
 """The command line of ``../shared/CONTRACT.md``: ``python -m pendcon_course simulate|diagnose|report``
-(and ``rig-emulator`` for the rig adapter).
+(and ``rig-emulator``, ``rig-conformance`` for the rig adapter).
 
 Exit status: 0 on success (any diagnosis is a success), 2 for unusable input (one line on stderr:
 ``error: FILE[:LINE]: what is wrong``), 1 for an unexpected internal failure (also one line).
@@ -57,6 +57,16 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
+    c = sub.add_parser("rig-conformance", help="check a rig device against the wire protocol",
+                       description="Run every check of docs/rig-protocol.md against the device at URL "
+                                   "(socket://127.0.0.1:PORT for the emulator or a TCP bridge, or a "
+                                   "serial port) and report each with its section. It moves the "
+                                   "pendulum (small voltages, short experiments): it must be free "
+                                   "to move. Exit 0 all passed, 1 a check failed, 2 no connection.")
+    c.add_argument("url", metavar="URL", help="socket://HOST:PORT or a serial port (/dev/ttyACM0, COM3)")
+    c.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    c.add_argument("--baudrate", type=int, default=921600, help="serial baud rate (default 921600)")
+    c.add_argument("--check", action="append", metavar="NAME", help="run only this check (repeatable)")
     return p
 
 
@@ -135,11 +145,17 @@ def _rig_emulator(args) -> int:
     return 0
 
 
+def _rig_conformance(args) -> int:
+    from .rig.conformance.command import main as conformance
+
+    return conformance(args.url, args.json, args.baudrate, args.check)
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status."""
     args = build_parser().parse_args(argv)
     handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
-               "rig-emulator": _rig_emulator}[args.command]
+               "rig-emulator": _rig_emulator, "rig-conformance": _rig_conformance}[args.command]
     try:
         return handler(args)
     except DataError as exc:

@@ -384,6 +384,15 @@ def _malformed(ctx: Context) -> str:
     return ", ".join(seen) + "; ESTOP with payload: ACK, latched"
 
 
+def _answer_index(link: Link, seq: int, start: int) -> int:
+    """Index in the link's log of the first ACK/NAK to ``seq`` at or after ``start``."""
+    for i in range(start, len(link.log)):
+        f = link.log[i].frame
+        if f.type in (ACK, NAK) and int.from_bytes(f.payload[:2], "little") == seq:
+            return i
+    raise CheckFailed(f"no answer to SEQ {seq}")
+
+
 @check("3.2", "duplicate-not-rerun", "a command resent with the same SEQ, TYPE and PAYLOAD is "
                                      "answered again but not executed again; a new payload is")
 def _duplicates(ctx: Context) -> str:
@@ -401,13 +410,13 @@ def _duplicates(ctx: Context) -> str:
     ans = link.answer(seq_a, m)
     need(is_ack(ans), f"the resent SET_VOLTAGE answered ACK again (got {fmt(ans)})")
     link.pump(0.03)
-    us = {s.u for s in link.samples(m)[3:]}
+    us = {s.u for s in link.samples(_answer_index(link, seq_a, m) + 1)}
     need(us == {f32(0.05)}, f"the output stays 0.05 V after the resend (saw {sorted(us)})")
     m = link.mark()
     link.raw(P.encode(P.SET_VOLTAGE, seq_a, P.pack_setv(0.1, -1)))   # same SEQ, new payload
     need(is_ack(link.answer(seq_a, m)), "same SEQ with a new payload answered ACK")
     link.pump(0.03)
-    us = {s.u for s in link.samples(m)[3:]}
+    us = {s.u for s in link.samples(_answer_index(link, seq_a, m) + 1)}
     need(us == {f32(0.1)}, f"same SEQ, new payload executed: 0.1 V (saw {sorted(us)})")
     ctx.cmd(P.DISARM)
     return "resent command answered, not re-run; new payload run"
@@ -573,15 +582,13 @@ def _command_effect(ctx: Context) -> str:
     m = link.mark()
     seq = link.send(P.SET_VOLTAGE, P.pack_setv(0.1, -1))
     need(is_ack(link.answer(seq, m)), "SET_VOLTAGE answered ACK")
-    i_ack = next(i for i in range(m, len(link.log)) if link.log[i].frame.type == ACK)
-    s = link.next_sample(i_ack + 1)
+    s = link.next_sample(_answer_index(link, seq, m) + 1)
     need(s is not None and s.u == f32(0.1), f"the first SAMPLE after the ACK has u = 0.1 V (got "
                                             f"{None if s is None else s.u})")
     m = link.mark()
     seq = link.send(P.ESTOP)
     need(is_ack(link.answer(seq, m)), "ESTOP answered ACK")
-    i_ack = next(i for i in range(m, len(link.log)) if link.log[i].frame.type == ACK)
-    s2 = link.next_sample(i_ack + 1)
+    s2 = link.next_sample(_answer_index(link, seq, m) + 1)
     need(s2 is not None and s2.u == 0.0 and s2.fault == 1 and s2.flags & P.FLAG["estop"]
          and not s2.flags & P.FLAG["armed"], f"the first SAMPLE after ESTOP's ACK: u 0, fault 1, "
                                              f"disarmed (got {s2})")
