@@ -73,7 +73,7 @@ def is_nak(ans, code) -> bool:
     return ans is not None and ans[0] == NAK and ans[1] == code
 
 
-def arm_payload(watchdog=0.1, u_limit=U_SMALL, angle_limit=0.5) -> bytes:
+def arm_payload(watchdog=0.5, u_limit=U_SMALL, angle_limit=0.5) -> bytes:
     return P.pack_arm(watchdog, u_limit, angle_limit)
 
 

@@ -1,0 +1,40 @@
+# The portable C device: a host build behind a TCP shim (tests), a Cortex-M compile and size check.
+#   make host       build/pendcon_shim (gcc)
+#   make cortex-m   build/cortex-m/pendcon.elf and its flash / RAM (gcc-arm-none-eabi, newlib)
+#   make check      compile the module alone with every warning as an error (C99, no OS headers)
+CC ?= cc
+ARM_CC ?= arm-none-eabi-gcc
+ARM_SIZE ?= arm-none-eabi-size
+BUILD ?= build
+CFLAGS_COMMON = -std=c99 -Wall -Wextra -Wpedantic -Werror -O2
+ARM_FLAGS = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections \
+            -fdata-sections
+# the board this build is sized for: 1 MB flash, 128 kB SRAM (an STM32F407-class part)
+FLASH_KB ?= 1024
+RAM_KB ?= 128
+
+.PHONY: host cortex-m check clean
+
+host: $(BUILD)/pendcon_shim
+
+$(BUILD)/pendcon_shim: pendcon_device.c pendcon_device.h host/shim.c host/plant_sim.c host/plant_sim.h
+	mkdir -p $(BUILD)
+	$(CC) $(CFLAGS_COMMON) -o $@ pendcon_device.c host/plant_sim.c host/shim.c -lm
+
+check: pendcon_device.c pendcon_device.h
+	mkdir -p $(BUILD)
+	$(CC) $(CFLAGS_COMMON) -ffreestanding -c pendcon_device.c -o $(BUILD)/pendcon_device.o
+
+cortex-m: $(BUILD)/cortex-m/pendcon.elf
+	$(ARM_SIZE) -A $<
+	$(ARM_SIZE) $<
+
+$(BUILD)/cortex-m/pendcon.elf: pendcon_device.c pendcon_device.h cortex-m/board.c cortex-m/startup.c cortex-m/link.ld
+	mkdir -p $(BUILD)/cortex-m
+	$(ARM_CC) $(CFLAGS_COMMON) $(ARM_FLAGS) -specs=nano.specs -specs=nosys.specs -nostartfiles \
+	  -Wl,--gc-sections -Wl,-T,cortex-m/link.ld -Wl,--defsym=FLASH_KB=$(FLASH_KB) \
+	  -Wl,--defsym=RAM_KB=$(RAM_KB) -Wl,-Map,$(BUILD)/cortex-m/pendcon.map \
+	  -o $@ pendcon_device.c cortex-m/board.c cortex-m/startup.c -lm
+
+clean:
+	rm -rf $(BUILD)
