@@ -9,9 +9,6 @@ BUILD ?= build
 CFLAGS_COMMON = -std=c99 -Wall -Wextra -Wpedantic -Werror -O2
 ARM_FLAGS = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections \
             -fdata-sections
-# the board this build is sized for: 1 MB flash, 128 kB SRAM (an STM32F407-class part)
-FLASH_KB ?= 1024
-RAM_KB ?= 128
 
 .PHONY: host cortex-m check clean
 
@@ -32,8 +29,8 @@ cortex-m: $(BUILD)/cortex-m/pendcon.elf
 $(BUILD)/cortex-m/pendcon.elf: pendcon_device.c pendcon_device.h cortex-m/board.c cortex-m/startup.c cortex-m/link.ld
 	mkdir -p $(BUILD)/cortex-m
 	$(ARM_CC) $(CFLAGS_COMMON) $(ARM_FLAGS) -specs=nano.specs -specs=nosys.specs -nostartfiles \
-	  -Wl,--gc-sections -Wl,-T,cortex-m/link.ld -Wl,--defsym=FLASH_KB=$(FLASH_KB) \
-	  -Wl,--defsym=RAM_KB=$(RAM_KB) -Wl,-Map,$(BUILD)/cortex-m/pendcon.map \
+	  -Wl,--gc-sections -Wl,-T,cortex-m/link.ld \
+	  -Wl,-Map,$(BUILD)/cortex-m/pendcon.map \
 	  -o $@ pendcon_device.c cortex-m/board.c cortex-m/startup.c -lm
 
 clean:

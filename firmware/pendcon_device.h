@@ -93,9 +93,9 @@ typedef struct {
     const uint8_t *payload;
 } pc_frame;
 
-typedef struct {                  /* one buffered sample (k is its index) */
-    uint32_t tick;
+typedef struct {                  /* one buffered sample (k is its index); 40 bytes */
     double t;
+    uint32_t tick;
     int32_t ref, phi, delta;
     float u, i, d;
     uint8_t flags, fault;

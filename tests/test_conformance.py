@@ -1,0 +1,78 @@
+"""rig-conformance: every check passes on the emulator, each deliberately broken device is caught
+by the check named for its rule, the command line speaks exit codes and JSON, and every check
+points at a section of docs/rig-protocol.md."""
+import json
+import os
+import re
+
+import pytest
+
+from pendcon_course import cli
+from pendcon_course.rig.conformance import CHECKS, run
+from pendcon_course.rig.conformance.broken import VARIANTS, emulator as broken_emulator
+from pendcon_course.rig.emulator import Emulator
+from tests.rig_helpers import _limit  # noqa: F401
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="module")
+def emu():
+    e = Emulator(0, seed=3).start()
+    yield e
+    e.stop()
+
+
+def test_emulator_passes_every_check(emu):
+    report = run(emu.url)
+    bad = [(r.name, r.seen) for r in report.results if r.status != "pass"]
+    assert not bad, bad                         # a simulated device can be checked for everything
+    assert [r.name for r in report.results][-2:] == ["nak-messages", "device-frames-valid"]
+    assert {r.name for r in report.results} == {c.name for c in CHECKS}
+    assert report.device["version"] == 1 and report.device["simulated"]
+
+
+@pytest.mark.parametrize("name", sorted(VARIANTS))
+def test_each_broken_device_is_caught_by_its_check(name):
+    v = VARIANTS[name]
+    e = broken_emulator(name).start()
+    try:
+        report = run(e.url, only=[v.caught_by])
+    finally:
+        e.stop()
+    assert report.failed() == [v.caught_by], (name, [(r.name, r.status, r.seen) for r in report.results])
+
+
+def test_command_line_json_and_exit_codes(emu, capsys):
+    code = cli.main(["rig-conformance", emu.url, "--json", "--check", "hello-info",
+                     "--check", "unknown-type-nak1"])
+    out, err = capsys.readouterr()
+    doc = json.loads(out)                        # exactly one JSON object on stdout
+    assert code == 0 and doc["passed"] and doc["counts"] == {"pass": 2, "fail": 0, "skip": 0}
+    assert [c["section"] for c in doc["checks"]] == ["1.3", "3.1"]
+    assert "free to move" in err
+    code = cli.main(["rig-conformance", "socket://127.0.0.1:1"])
+    out, err = capsys.readouterr()
+    assert code == 2 and err.startswith("error: socket://127.0.0.1:1: cannot open") and err.count("\n") == 1
+    code = cli.main(["rig-conformance", emu.url, "--check", "no-such-check"])
+    out, err = capsys.readouterr()
+    assert code == 2 and "unknown check(s) no-such-check" in err
+
+
+def test_a_failing_device_exits_1(capsys):
+    e = broken_emulator("executes_duplicates").start()
+    try:
+        code = cli.main(["rig-conformance", e.url, "--check", "duplicate-not-rerun"])
+    finally:
+        e.stop()
+    out, _ = capsys.readouterr()
+    assert code == 1 and "FAIL" in out and "duplicate-not-rerun" in out
+
+
+def test_every_check_names_a_section_of_the_document():
+    text = open(os.path.join(ROOT, "docs", "rig-protocol.md"), encoding="utf-8").read()
+    headings = set(re.findall(r"^#{2,3} (\d+(?:\.\d+)?)[ .]", text, re.M))
+    for c in CHECKS:
+        assert c.section in headings, f"check {c.name}: section {c.section} not in the document"
+        assert f"`{c.name}`" in text, f"check {c.name} is not listed in the document's section 10"
+    assert "pendcon_course/" not in text and ".py" not in text   # self-contained: no source references
