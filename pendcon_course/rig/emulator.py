@@ -408,6 +408,9 @@ class Emulator:
                 dev.disarm()
             else:
                 dev.disconnect()
+            if dev.running:               # the end takes effect in the next period (section 5.4)
+                dev.tick(time.monotonic())
+                dev.events.clear()
             for e in intruders:
                 try:
                     e[0].close()
