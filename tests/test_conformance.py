@@ -76,3 +76,33 @@ def test_every_check_names_a_section_of_the_document():
         assert c.section in headings, f"check {c.name}: section {c.section} not in the document"
         assert f"`{c.name}`" in text, f"check {c.name} is not listed in the document's section 10"
     assert "pendcon_course/" not in text and ".py" not in text   # self-contained: no source references
+
+
+def test_host_refuses_another_protocol_version_and_a_busy_device(emu):
+    """Protocol section 8 (a version-1 host refuses any other version, without arming) and 1.2 (the
+    course's host reports NAK 12 when another host holds the device)."""
+    from pendcon_course.rig import RigError, connect
+    from pendcon_course.rig.device import Device
+
+    class Version2(Device):
+        def info(self):
+            i = super().info()
+            i.version = 2
+            return i
+
+    e = Emulator(0, seed=3, device_factory=lambda pend, ts: Version2(pend, ts)).start()
+    try:
+        with pytest.raises(RigError, match="protocol version 2, this host version 1; not armed"):
+            connect(e.url).open()
+        assert not e.device.armed
+    finally:
+        e.stop()
+    first = connect(emu.url).open()
+    try:
+        first.arm()
+        with pytest.raises(RigError, match="another host is connected"):
+            connect(emu.url, timeout=3.0).open()
+        st = first.status()
+        assert st.armed and st.fault == "none"          # the first host noticed nothing
+    finally:
+        first.close()

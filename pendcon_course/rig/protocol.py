@@ -1,4 +1,5 @@
-"""The rig's binary wire protocol: frames, CRC, message layouts (specified in ``docs/rig-protocol.md``).
+"""The rig's binary wire protocol: frames, CRC, message layouts (specified in ``docs/rig-protocol.md``,
+protocol version 1).
 
 Frame (all multi-byte fields little-endian)::
 
@@ -73,7 +74,8 @@ FAULTS = {0: "none", 1: "e-stop by the host", 2: "angle limit exceeded", 3: "wat
 
 ERRORS = {1: "unknown message type", 2: "bad payload", 3: "not armed", 4: "fault latched",
           5: "value not finite", 6: "value out of range", 7: "busy: an experiment is running",
-          8: "no controller loaded", 9: "not at the equilibrium", 10: "unsupported on this device"}
+          8: "no controller loaded", 9: "not at the equilibrium", 10: "unsupported on this device",
+          11: "refused while armed", 12: "another host is connected"}
 """NAK error codes."""
 
 KINDS = {1: "step", 2: "sine", 3: "chirp", 4: "closed_loop", 5: "free", 6: "host_loop"}

@@ -250,9 +250,12 @@ def _single_host(ctx: Context) -> str:
         pass
     finally:
         other.close()
-    ctx.link.pump(0.05)
-    ans = ctx.cmd(P.SET_VOLTAGE, P.pack_setv(0.0, -1))
-    s = ctx.sample()
+    try:
+        ctx.link.pump(0.05)
+        ans = ctx.cmd(P.SET_VOLTAGE, P.pack_setv(0.0, -1))
+        s = ctx.sample()
+    except LinkError:
+        raise CheckFailed("the first host's connection was dropped when a second host connected")
     need(is_ack(ans) and s.flags & P.FLAG["armed"] and s.fault == 0,
          f"the first host still armed and served (SET_VOLTAGE {fmt(ans)}, flags 0x{s.flags:02x}, "
          f"fault {s.fault})")
@@ -801,10 +804,10 @@ def _angle_limit(ctx: Context) -> str:
     link = ctx.link
     m = link.mark()
     need(is_ack(ctx.cmd(P.SET_VOLTAGE, P.pack_setv(U_MOVE, -1))), f"SET_VOLTAGE {U_MOVE} V answered ACK")
-    r = link.wait_for(lambda r: r.sample is not None and r.sample.fault != 0, m, 3.0)
+    r = link.wait_for(lambda r: r.sample is not None and r.sample.fault != 0, m, 2.0)
     if r is None:
         ctx.cmd(P.DISARM)
-        raise CheckFailed(f"no fault within 3 s at {U_MOVE} V with a 0.02 rad limit")
+        raise CheckFailed(f"no fault within 2 s at {U_MOVE} V with a 0.02 rad limit")
     s = r.sample
     res = ctx.res
     need(s.fault == 2 and s.u == 0.0 and not s.flags & P.FLAG["armed"] and s.flags & P.FLAG["estop"],
