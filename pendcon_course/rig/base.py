@@ -139,7 +139,8 @@ class Rig(abc.ABC):
     # ----- primitives -----
     @abc.abstractmethod
     def open(self) -> "Rig":
-        """Connect; the device is (re)booted disarmed."""
+        """Connect and start a session: the device is disarmed (the simulated rig boots afresh; a
+        device over the wire keeps its latches across connections: ``reset()`` then ``arm()``)."""
 
     @abc.abstractmethod
     def close(self) -> None:

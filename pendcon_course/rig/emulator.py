@@ -48,7 +48,7 @@ class Emulator:
     ----------
     port : TCP port on the loopback interface.
     realtime : pace every sample to the wall clock.
-    seed : seed of the reference rig (each connection boots a fresh rig with this seed).
+    seed : seed of the reference rig (booted once, at the first connection).
     rig_factory : callable returning a :class:`~pendcon_course.refrig.ReferenceRig` (default:
         ``ReferenceRig(seed=seed)``).
     device_factory : callable ``(pendulum, idle_sample_time) -> Device`` (default :class:`Device`;
