@@ -106,3 +106,67 @@ def test_host_refuses_another_protocol_version_and_a_busy_device(emu):
         assert st.armed and st.fault == "none"          # the first host noticed nothing
     finally:
         first.close()
+
+
+class PtyBridge:
+    """A serial port for the suite: a pseudo-terminal whose master side is relayed to one TCP
+    connection to the emulator. Like a plain UART it cannot tell the device that the host closed
+    the port (the bridge keeps the slave open), so a disconnect reaches the device as silence."""
+
+    def __init__(self, port):
+        import pty
+        import socket
+        import threading
+        import tty
+        self.master, self.slave = pty.openpty()
+        tty.setraw(self.slave)
+        self.path = os.ttyname(self.slave)
+        self.sock = socket.create_connection(("127.0.0.1", port))
+        self.stop = threading.Event()
+        self.threads = [threading.Thread(target=f, daemon=True) for f in (self._up, self._down)]
+        for t in self.threads:
+            t.start()
+
+    def _up(self):
+        import select
+        while not self.stop.is_set():
+            r, _, _ = select.select([self.master], [], [], 0.05)
+            if r:
+                try:
+                    self.sock.sendall(os.read(self.master, 65536))
+                except OSError:
+                    return
+
+    def _down(self):
+        self.sock.settimeout(0.05)
+        while not self.stop.is_set():
+            try:
+                data = self.sock.recv(65536)
+            except TimeoutError:
+                continue
+            except OSError:
+                return
+            if not data:
+                return
+            os.write(self.master, data)
+
+    def close(self):
+        self.stop.set()
+        self.sock.close()
+        for t in self.threads:
+            t.join(2)
+        os.close(self.master)
+        os.close(self.slave)
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a POSIX pseudo-terminal")
+def test_suite_runs_over_a_serial_port(emu):
+    bridge = PtyBridge(emu.port)
+    try:
+        report = run(bridge.path)
+    finally:
+        bridge.close()
+    status = {r.name: (r.status, r.seen) for r in report.results}
+    assert status.pop("single-host")[0] == "skip"               # one host per serial port
+    assert "fault 3" in status["latch-survives-reconnect"][1]   # the watchdog saw the host leave
+    assert all(s == "pass" for s, _ in status.values()), {k: v for k, v in status.items() if v[0] != "pass"}

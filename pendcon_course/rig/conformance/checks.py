@@ -112,8 +112,9 @@ class Context:
         return self.link
 
     def retire(self, link: Link) -> None:
-        self.crc_errors += link.reader.crc_errors
-        self.skipped += link.reader.skipped_bytes
+        crc, skipped = link.damage()
+        self.crc_errors += crc
+        self.skipped += skipped
         for r in link.log:
             if r.frame.type == NAK:
                 self.naks.append(r.frame.payload[3:])
@@ -272,9 +273,9 @@ def _reconnect(ctx: Context) -> str:
     ctx.arm()
     got, end = ctx.experiment(start_payload("step", n=20, amplitude=0.1), 20)
     need(end[:2] == (20, 0), f"the step ended normally (EXP_END {end})")
-    ctx.arm()
+    ctx.arm(watchdog=0.1)
     ctx.link.close()                                # abruptly: no DISARM
-    time.sleep(0.3)
+    time.sleep(0.4)                                 # longer than the watchdog (links that cannot tell)
     ctx.reconnect()
     ctx.hello()
     ctx.link.pump(0.02)
@@ -936,9 +937,10 @@ def _sim_place(ctx: Context) -> str:
 
 
 @check("2.2", "device-frames-valid", "every frame the device sent had a valid CRC and nothing "
-                                     "between frames (checked over the whole run)")
+                                     "between frames (over the whole run, after each connection's "
+                                     "first frame)")
 def _frames_valid(ctx: Context) -> str:
-    crc = ctx.crc_errors + ctx.link.reader.crc_errors
-    skipped = ctx.skipped + ctx.link.reader.skipped_bytes
+    crc, skipped = ctx.link.damage()
+    crc, skipped = crc + ctx.crc_errors, skipped + ctx.skipped
     need(crc == 0 and skipped == 0, f"{crc} CRC errors, {skipped} bytes between frames")
     return "0 CRC errors, 0 stray bytes"

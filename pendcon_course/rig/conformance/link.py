@@ -50,6 +50,12 @@ class Link:
         self.last_tx = 0.0
         self.closed = False
         self.eof = False
+        self.lead_in = None       # (CRC errors, bytes skipped) before the first valid frame
+
+    def damage(self):
+        """(CRC errors, bytes skipped) in the device's stream after its first valid frame."""
+        c0, s0 = self.lead_in or (self.reader.crc_errors, self.reader.skipped_bytes)
+        return self.reader.crc_errors - c0, self.reader.skipped_bytes - s0
 
     # ----- sending -----
     def raw(self, data: bytes) -> None:
@@ -90,6 +96,8 @@ class Link:
                 self.reader.feed(data)
                 t = time.monotonic()
                 for f in self.reader.frames():
+                    if self.lead_in is None:      # a port opened mid-stream starts mid-frame
+                        self.lead_in = (self.reader.crc_errors, self.reader.skipped_bytes)
                     s = None
                     if f.type == P.SAMPLE:
                         try:
