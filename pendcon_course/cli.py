@@ -53,7 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="report", metavar="DIR", help="output folder (default: report/)")
     e = sub.add_parser("rig-emulator", help="serve the simulated rig over the wire protocol (loopback)",
                        description="Run the simulated rig behind the binary wire protocol of "
-                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only).")
+                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only). It is a "
+                                   "device that stays powered: its latches survive reconnections.")
     e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
