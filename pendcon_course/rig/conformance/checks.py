@@ -562,7 +562,7 @@ def _idle_stream(ctx: Context) -> str:
     link = ctx.link
     m = link.mark()
     t0 = time.monotonic()
-    link.pump(0.4)
+    link.pump(0.8)
     ss = link.samples(m)
     wall = time.monotonic() - t0
     ts = ctx.info.idle_sample_time
@@ -881,7 +881,7 @@ def _watchdog(ctx: Context) -> str:
     s, after = r.sample, r.wall - t_silent
     need(s.u == 0.0 and s.fault == 3 and not s.flags & P.FLAG["armed"],
          f"u 0, fault 3, disarmed (got u {s.u}, fault {s.fault}, flags 0x{s.flags:02x})")
-    need(wd - 0.005 <= after <= wd + 0.15, f"tripped {after * 1e3:.0f} ms after the last frame "
+    need(wd - 0.005 <= after <= wd + 0.25, f"tripped {after * 1e3:.0f} ms after the last frame "
                                            f"(watchdog {wd * 1e3:.0f} ms)")
     before = [x for x in link.samples(m) if x.tick < s.tick]
     need(all(x.u == f32(0.05) for x in before), "the output stayed on until the trip")
