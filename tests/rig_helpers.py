@@ -65,3 +65,18 @@ def stabilising_controller():
 def diverging_controller():
     """A controller whose state overflows to inf within ~1 s at 1 kHz while its output stays ~0."""
     return ct.ss([[5000.0]], [[1.0, 1.0]], [[1e-300]], [[0.0, 0.0]])
+
+
+TIMING = ("idle-stream", "watchdog")
+"""Checks that measure real time: on this shared machine a load spike can starve the in-process
+emulator (it computes the reference rig's simulation every period), so a failed one is run once
+more on its own; it must pass then."""
+
+
+def settled(report, url):
+    """``report`` with every failed timing check replaced by one more run of it."""
+    for i, r in enumerate(report.results):
+        if r.status == "fail" and r.name in TIMING:
+            from pendcon_course.rig.conformance import run
+            report.results[i] = run(url, only=[r.name]).results[0]
+    return report

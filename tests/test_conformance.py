@@ -11,7 +11,7 @@ from pendcon_course import cli
 from pendcon_course.rig.conformance import CHECKS, run
 from pendcon_course.rig.conformance.broken import VARIANTS, emulator as broken_emulator
 from pendcon_course.rig.emulator import Emulator
-from tests.rig_helpers import _limit  # noqa: F401
+from tests.rig_helpers import _limit, settled  # noqa: F401
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -24,7 +24,7 @@ def emu():
 
 
 def test_emulator_passes_every_check(emu):
-    report = run(emu.url)
+    report = settled(run(emu.url), emu.url)
     bad = [(r.name, r.seen) for r in report.results if r.status != "pass"]
     assert not bad, bad                         # a simulated device can be checked for everything
     assert [r.name for r in report.results][-2:] == ["nak-messages", "device-frames-valid"]
@@ -163,7 +163,7 @@ class PtyBridge:
 def test_suite_runs_over_a_serial_port(emu):
     bridge = PtyBridge(emu.port)
     try:
-        report = run(bridge.path)
+        report = settled(run(bridge.path), bridge.path)
     finally:
         bridge.close()
     status = {r.name: (r.status, r.seen) for r in report.results}

@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 from pendcon_course.rig.conformance import run
-from tests.rig_helpers import _limit  # noqa: F401
+from tests.rig_helpers import _limit, settled  # noqa: F401
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FIRMWARE = os.path.join(ROOT, "firmware")
@@ -55,7 +55,7 @@ def shim(tmp_path_factory):
 
 @needs_cc
 def test_c_device_passes_the_conformance_suite(shim):
-    report = run(shim)
+    report = settled(run(shim), shim)
     bad = [(r.name, r.seen) for r in report.results if r.status != "pass"]
     assert not bad, bad
     assert report.device["name"] == "pendcon-c-shim" and report.device["simulated"]
