@@ -142,6 +142,13 @@ class Emulator:
                 self.connections += 1
                 try:
                     self._session(conn)
+                except Exception:  # noqa: BLE001 - say what broke, output off, keep serving
+                    import sys
+                    import traceback
+                    print("rig-emulator: the session failed; output set to 0:", file=sys.stderr)
+                    traceback.print_exc()
+                    if self.device is not None:
+                        self.device.estop(5, "emulator session failed")
                 finally:
                     try:
                         conn.close()
