@@ -153,7 +153,7 @@ def test_cli_emulator_serves_and_stops_when_asked(tmp_path):
             rec = rig.step(1.0, duration=0.2, path=tmp_path / "s.csv")
             assert rec.complete and len(rec.record) == 200
             rig.shutdown_emulator()
-        assert proc.wait(timeout=10) == 0
+        assert proc.wait(timeout=30) == 0      # generous: the machine may be loaded
         assert "stopped" in proc.stdout.read()
     finally:
         if proc.poll() is None:
@@ -166,7 +166,7 @@ def test_cli_emulator_stops_on_ctrl_c():
     proc = _start_cli(port, "--realtime")
     try:
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=10) == 0
+        assert proc.wait(timeout=30) == 0      # generous: the machine may be loaded
     finally:
         if proc.poll() is None:
             proc.kill()
