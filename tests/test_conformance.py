@@ -168,5 +168,6 @@ def test_suite_runs_over_a_serial_port(emu):
         bridge.close()
     status = {r.name: (r.status, r.seen) for r in report.results}
     assert status.pop("single-host")[0] == "skip"               # one host per serial port
+    assert status.pop("reconnect-served")[0] == "skip"
     assert "fault 3" in status["latch-survives-reconnect"][1]   # the watchdog saw the host leave
     assert all(s == "pass" for s, _ in status.values()), {k: v for k, v in status.items() if v[0] != "pass"}

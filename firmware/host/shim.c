@@ -56,7 +56,8 @@ int main(int argc, char **argv)
     pc_plant pl;
     static uint8_t out[65536];
     size_t out_n = 0, out_off = 0;
-    double next;
+    double next, accept_wait = -1.0;
+    int client_read;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--port") && i + 1 < argc) {
             char *end;
@@ -128,7 +129,23 @@ int main(int argc, char **argv)
         tv.tv_usec = (long)(wait * 1e6);
         if (select(maxfd + 1, &rs, &ws, 0, &tv) < 0 && errno != EINTR)
             break;
-        if (FD_ISSET(lfd, &rs)) {
+        client_read = cfd >= 0 && FD_ISSET(cfd, &rs);
+        if (client_read) {
+            ssize_t n = recv(cfd, buf, sizeof buf, 0);
+            if (n > 0) {
+                pc_device_rx(&dev, buf, (size_t)n);
+            } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
+                close(cfd);
+                cfd = -1;
+                pc_device_disconnect(&dev);
+            }
+        }
+        /* a connection right after the served host's last bytes is usually that host coming
+           back: accept only once its EOF had a chance to arrive (50 ms at most) */
+        if (FD_ISSET(lfd, &rs) && client_read && accept_wait < 0)
+            accept_wait = now_s();
+        if (FD_ISSET(lfd, &rs) && (!client_read || cfd < 0 || now_s() - accept_wait > 0.05)) {
+            accept_wait = -1.0;
             int nfd = accept(lfd, 0, 0);
             if (nfd >= 0) {
                 nonblocking(nfd);
@@ -173,16 +190,6 @@ int main(int argc, char **argv)
             if (done || now_s() - x->since > 2.0) {
                 close(x->fd);
                 x->fd = -1;
-            }
-        }
-        if (cfd >= 0 && FD_ISSET(cfd, &rs)) {
-            ssize_t n = recv(cfd, buf, sizeof buf, 0);
-            if (n > 0) {
-                pc_device_rx(&dev, buf, (size_t)n);
-            } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
-                close(cfd);
-                cfd = -1;
-                pc_device_disconnect(&dev);
             }
         }
         if (now_s() >= next) {

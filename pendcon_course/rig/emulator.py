@@ -329,6 +329,7 @@ class Emulator:
                 emit(P.EXP_END, end.n_samples.to_bytes(4, "little") + bytes([end.reason, end.fault]))
 
         alive = True
+        accept_wait = None
         try:
             while alive and not self._stop.is_set():
                 now = time.monotonic()
@@ -341,21 +342,6 @@ class Emulator:
                 wl = [conn] if out else []
                 rl = [conn, self.sock] + [e[0] for e in intruders]
                 r, w, _ = select.select(rl, wl, [], wait)
-                if self.sock in r:
-                    try:
-                        other, _ = self.sock.accept()
-                        other.setblocking(False)
-                        if self.single_host:
-                            intruders.append([other, P.FrameReader(), time.monotonic()])
-                        else:                     # a broken device: the newcomer takes over
-                            dev.disconnect()
-                            conn.close()
-                            conn = other
-                    except OSError:
-                        pass
-                for e in list(intruders):
-                    if e[0] in r or time.monotonic() - e[2] > _INTRUDER_WAIT:
-                        refuse(e, time.monotonic())
                 if conn in r:
                     try:
                         data = conn.recv(65536)
@@ -373,6 +359,26 @@ class Emulator:
                             if not handle(f, now):
                                 alive = False
                         st["crc_errors"] = reader.crc_errors
+                # a new connection right after the served host's last bytes is usually that host
+                # coming back: accept only once its EOF had a chance to arrive (50 ms at most)
+                if self.sock in r and conn in r and accept_wait is None:
+                    accept_wait = time.monotonic()
+                if self.sock in r and (conn not in r or time.monotonic() - accept_wait > 0.05):
+                    accept_wait = None
+                    try:
+                        other, _ = self.sock.accept()
+                        other.setblocking(False)
+                        if self.single_host:
+                            intruders.append([other, P.FrameReader(), time.monotonic()])
+                        else:                     # a broken device: the newcomer takes over
+                            dev.disconnect()
+                            conn.close()
+                            conn = other
+                    except OSError:
+                        pass
+                for e in list(intruders):
+                    if e[0] in r or time.monotonic() - e[2] > _INTRUDER_WAIT:
+                        refuse(e, time.monotonic())
                 if out:
                     try:
                         n = conn.send(out)

@@ -65,6 +65,22 @@ def _single_host(ctx: Context) -> str:
     return f"second host: {seen}; the first still armed, fault 0"
 
 
+@check("1.2", "reconnect-served", "a host that closes its connection and connects again at once "
+                                  "is served (it is not a second host)")
+def _reconnect_served(ctx: Context) -> str:
+    if not ctx.socket:
+        raise CheckSkipped("only a network endpoint (socket://) can have a second host")
+    ctx.fresh()
+    for i in range(5):
+        ctx.link.send(P.DISARM)
+        ctx.reconnect()
+        try:
+            ctx.hello()
+        except (CheckFailed, LinkError) as exc:
+            raise CheckFailed(f"reconnection {i + 1} of 5 right after closing: {exc}") from None
+    return "5 immediate reconnections served"
+
+
 @check("1.4", "latch-survives-reconnect", "a connection lost while armed latches fault 5 (the "
                                           "watchdog's 3 on a link that cannot tell), which a new "
                                           "connection still sees: ARM NAK 4 until RESET; the "
