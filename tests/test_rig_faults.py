@@ -136,9 +136,15 @@ def test_host_silence_mid_run_keeps_the_recording(proxy, tmp_path):
     rig = _rig(proxy)
     try:
         rig.arm(watchdog=0.05)
-        threading.Timer(0.15, lambda: setattr(proxy, "silence", True)).start()
+        got = []
+
+        def silence_once_running(batch):          # the host falls silent mid-run
+            got.extend(batch)
+            if len(got) > 100:
+                proxy.silence = True
         with pytest.warns(RigWarning, match="watchdog"):
-            rec = rig.run(Experiment("step", 30.0, 1e-3, amplitude=1.0), tmp_path / "w.csv")
+            rec = rig.run(Experiment("step", 30.0, 1e-3, amplitude=1.0), tmp_path / "w.csv",
+                          callback=silence_once_running)
         r = dataio.load(tmp_path / "w.csv")
         assert not rec.complete and "watchdog" in r.meta["fault"] and r.meta["complete"] == "false"
         assert len(r) == rec.info["device_samples"] and r.u[-1] == 0.0 and r.u[-2] == 1.0
