@@ -1,4 +1,5 @@
 """The course's command line: ``python -m pendcon_course simulate|diagnose|report|rig|import|...``
+(and ``rig-emulator``, ``rig-conformance`` for the rig adapter)
 (reference: ``docs/reference.md``).
 
 Every command takes ``--rig FILE`` (a rig profile, :mod:`pendcon_course.rigs`); without it the
@@ -70,7 +71,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="report", metavar="DIR", help="output folder (default: report/)")
     e = sub.add_parser("rig-emulator", help="serve the simulated rig over the wire protocol (loopback)",
                        description="Run the simulated rig behind the binary wire protocol of "
-                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only).")
+                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only). It is a "
+                                   "device that stays powered: its latches survive reconnections.")
     e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
@@ -90,6 +92,16 @@ def build_parser() -> argparse.ArgumentParser:
                     "columns with optional sign, scale and offset (--map phi=pos1+3.14159, "
                     "--map u=-tau1*2.5, --map 't=time_ms/1000'); angles are interpolated and inputs "
                     "zero-order held onto a uniform grid; the jitter found goes into the metadata."))
+    c = sub.add_parser("rig-conformance", help="check a rig device against the wire protocol",
+                       description="Run every check of docs/rig-protocol.md against the device at URL "
+                                   "(socket://127.0.0.1:PORT for the emulator or a TCP bridge, or a "
+                                   "serial port) and report each with its section. It moves the "
+                                   "pendulum (small voltages, short experiments): it must be free "
+                                   "to move. Exit 0 all passed, 1 a check failed, 2 no connection.")
+    c.add_argument("url", metavar="URL", help="socket://HOST:PORT or a serial port (/dev/ttyACM0, COM3)")
+    c.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    c.add_argument("--baudrate", type=int, default=921600, help="serial baud rate (default 921600)")
+    c.add_argument("--check", action="append", metavar="NAME", help="run only this check (repeatable)")
     return p
 
 
@@ -218,12 +230,19 @@ def _select_rig(rig_file, argv) -> int | None:
                           env={**os.environ, "PENDCON_RIG": wanted}).returncode
 
 
+def _rig_conformance(args) -> int:
+    from .rig.conformance.command import main as conformance
+
+    return conformance(args.url, args.json, args.baudrate, args.check)
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
-               "rig-emulator": _rig_emulator, "rig": _rig, "import": _import}[args.command]
+               "rig-emulator": _rig_emulator, "rig-conformance": _rig_conformance, "rig": _rig,
+               "import": _import}[args.command]
     try:
         status = _select_rig(getattr(args, "rig", None), argv)
         if status is not None:
