@@ -1,0 +1,200 @@
+"""``calibrate``: the rig's mechanics from its records, in two steps, judged on held-out segments.
+
+1. :mod:`.linear_fit`: global linear least squares on the inverse dynamics (all records, training
+   segments only);
+2. :mod:`.shooting`: output-error refinement by multiple shooting from that estimate, which gives the
+   estimate and its cluster-robust covariance (:mod:`.intervals`).
+
+The fit is judged on the held-out segments (every 4th segment of each record, never used to fit
+a parameter): each is simulated open loop with START's and with the fitted parameters, from the
+initial state that fits that segment best for those parameters (4 numbers per 0.2 s segment, as
+a "# start: measured" record gets its start); ``fit_before`` and
+``fit_after`` are the CONTRACT's NRMSE fits [%] (mean over phi and delta) over a file's held-out
+samples. The *noise floor* a perfect model would reach on them is estimated from the fitted model's
+residual on the training segments: ``100 (1 - sigma / std(y))``.
+
+What fixes the scale of the homogeneous equations: a torque rig's ``u`` (torque at D1), else a
+recorded ``u2`` (a known torque at D2, then k is fitted), else START's torque constant k = c_a k_i.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import linear_fit, shooting
+from .base import BASE, UNITS, CalibrationError, base_from_named, m12c_structural_zero, named_from_base, \
+    named_start
+from .intervals import (NEXT_EXPERIMENT, interval_halfwidth, named_intervals, not_identifiable,
+                        poorly_determined)
+from .records import from_record
+from .segment_sim import N_TH
+
+__all__ = ["Calibration", "calibrate", "MIN_SEGMENTS"]
+
+MIN_SEGMENTS = 20
+"""Fewest training segments (0.2 s each) calibration accepts: some 5 s of data."""
+
+
+@dataclass
+class Calibration:
+    """What :func:`calibrate` found (the JSON of the ``calibrate`` command is :meth:`to_json`)."""
+
+    named: dict                      # the fitted profile's named parameters (SI)
+    start: dict                      # START's
+    base: dict                       # fitted base parameters
+    base_start: dict
+    intervals: dict                  # {name: [low, high]} for base and adjusted named parameters
+    fit_before: dict
+    fit_after: dict
+    noise_floor: dict
+    not_identifiable: list
+    poorly_determined: list
+    representatives: dict
+    scale: str
+    evidence: str = ""
+    linear: dict = field(default_factory=dict)    # the linear fit's base parameters
+    n_segments: int = 0
+    n_held_out: int = 0
+    iterations: int = 0
+
+    def changed(self) -> dict:
+        """Named parameters whose value differs from START's."""
+        return {k: v for k, v in self.named.items()
+                if isinstance(v, float) and v != self.start.get(k)}
+
+    def to_json(self) -> dict:
+        r = lambda d: {k: float(f"{v:.6g}") for k, v in d.items()}  # noqa: E731
+        params = {k: self.named[k] for k in sorted(set(self.representatives.values()))}
+        return {"parameters": r(params), "base_parameters": r(self.base),
+                "intervals": {k: [float(f"{a:.6g}"), float(f"{b:.6g}")] for k, (a, b) in
+                              self.intervals.items()},
+                "fit_before": {k: round(v, 3) for k, v in self.fit_before.items()},
+                "fit_after": {k: round(v, 3) for k, v in self.fit_after.items()},
+                "noise_floor": {k: round(v, 3) for k, v in self.noise_floor.items()},
+                "not_identifiable": list(self.not_identifiable),
+                "poorly_determined": list(self.poorly_determined), "scale": self.scale,
+                "evidence": self.evidence}
+
+
+def _nrmse(y, yhat):
+    den = np.linalg.norm(y - y.mean())
+    return float(100.0 * (1.0 - np.linalg.norm(y - yhat) / den)) if den > 0 else float("nan")
+
+
+def held_out_fits(cal_records, th, offsets, seg_all) -> dict:
+    """CONTRACT fit [%] per record on its held-out segments, each simulated with the parameters
+    ``th``, ``offsets`` from its own best initial state (:func:`.shooting.fit_initial_states`)."""
+    out = {}
+    for r, rec in enumerate(cal_records):
+        sel = seg_all.rec == r
+        if not np.any(sel):
+            continue
+        seg = seg_all.subset(sel)
+        seg.x0_guess = shooting.initial_states(rec, seg.starts - _offset_of(cal_records, r), offsets)
+        x0 = shooting.fit_initial_states(th, offsets, seg)
+        yhat = shooting.predict(th, offsets, x0, seg)
+        m = seg.mask
+        fits = [_nrmse(seg.y[..., c][m], yhat[..., c][m]) for c in range(2)]
+        out[rec.name] = float(np.mean(fits))
+    return out
+
+
+def _offset_of(recs, r):
+    return int(sum(len(x) for x in recs[:r]))
+
+
+def _theta(base):
+    return np.array([base[n] for n in BASE[:N_TH]])
+
+
+def calibrate(records, start) -> Calibration:
+    """Calibrate the mechanics to ``records`` (``dataio.Record``s, open or closed loop, any start),
+    starting from ``start`` (a PlantParameters or a dict of named parameters)."""
+    st = named_start(start)
+    torque = st.get("input", "voltage") == "torque"
+    cal = [from_record(rec, st) for rec in records]
+    names = [c.name for c in cal]
+    if len(set(names)) != len(names):
+        cal = [from_record(rec, st, f"{i}:{c.name}") for i, (rec, c) in enumerate(zip(records, cal))]
+    has_u2 = any(np.any(c.u2 != 0) for c in cal)
+    base_start = base_from_named(st)
+    if torque:
+        fixed, scale = {"k": 1.0}, "the torque at D1 (input = \"torque\": u is in N m)"
+    elif has_u2:
+        fixed, scale = {}, "the recorded torque u2 at D2 (the torque constant k is fitted)"
+    else:
+        fixed, scale = {"k": base_start["k"]}, (f"START's torque constant k = c_a k_i = "
+                                                f"{base_start['k']:.4g} N m/V (no known torque in the "
+                                                f"records: every inertia, gravity and friction term is "
+                                                f"relative to it)")
+    drop = ("M12c",) if m12c_structural_zero(st) else ()
+    train = shooting.build_segments(cal, held_out=False)
+    if train.starts.size < MIN_SEGMENTS:
+        raise CalibrationError(f"too little data: {train.starts.size} training segments of 0.2 s, "
+                               f"calibration needs at least {MIN_SEGMENTS} (some 5 s of motion)")
+    lin = linear_fit.fit(cal, fixed, drop, (st["offset_phi"], st["offset_delta"]))
+    if not all(lin.base[k] > 0 for k in ("M11", "M22", "a1", "a2", "b")):
+        raise CalibrationError("the records do not excite the mechanics: the linear fit gives a "
+                               "non-positive inertia or gravity term (record larger swings of both links)")
+    offsets = (lin.base["offset_phi"], lin.base["offset_delta"])
+    train = shooting.build_segments(cal, held_out=False, offsets=offsets)
+    free = [i for i, n in enumerate(BASE[:N_TH]) if n not in fixed and n not in drop]
+    res_floor = st["encoder_resolution"] / np.sqrt(12.0)
+    ref = shooting.refine(_theta(lin.base), offsets, train, free, res_floor)
+    base = dict(zip(BASE[:N_TH], map(float, ref.theta)))
+    for n, v in fixed.items():
+        base[n] = float(v)
+    base["offset_phi"], base["offset_delta"] = ref.offsets
+    fitted_names = [BASE[i] for i in free] + ["offset_phi", "offset_delta"]
+    dof = ref.n_segments - len(fitted_names)
+    hw = interval_halfwidth(ref.cov, dof)
+    intervals = {n: [base[n] - w, base[n] + w] for n, w in zip(fitted_names, hw)}
+    named, reps = named_from_base(st, base)
+    q = hw[0] / np.sqrt(max(ref.cov[0, 0], 1e-300))
+    intervals.update(named_intervals(st, base, fitted_names, ref.cov, q, reps))
+    for key in ("r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v"):
+        if named[key] < 0:            # a profile cannot hold a negative friction: say so
+            named[key] = 0.0
+    held = shooting.build_segments(cal, held_out=True, offsets=offsets)
+    before = held_out_fits(cal, _theta(base_start), (st["offset_phi"], st["offset_delta"]), held)
+    after = held_out_fits(cal, ref.theta, ref.offsets, held)
+    floor = {}
+    for r, c in enumerate(cal):
+        sel = held.rec == r
+        if np.any(sel):
+            y = held.y[sel][held.mask[sel]]
+            floor[c.name] = float(np.mean([100 * (1 - ref.sigma[i] / np.std(y[:, i])) for i in range(2)]))
+    result = Calibration(named, st, base, base_start, intervals, before, after, floor,
+                         not_identifiable(st, reps, "k" in fixed and not torque),
+                         poorly_determined(base, fitted_names, hw), reps, scale,
+                         linear=dict(lin.base), n_segments=ref.n_segments,
+                         n_held_out=int(held.starts.size), iterations=ref.iterations)
+    result.evidence = evidence(result)
+    return result
+
+
+def evidence(c: Calibration) -> str:
+    """Two or three sentences a student can read: how well, what changed most, what is not known."""
+    fb = np.mean(list(c.fit_before.values())) if c.fit_before else float("nan")
+    fa = np.mean(list(c.fit_after.values())) if c.fit_after else float("nan")
+    fl = np.mean(list(c.noise_floor.values())) if c.noise_floor else float("nan")
+    rel = []
+    for n in ("M11", "M22", "b", "a1", "a2", "k"):
+        if n in c.intervals and c.base_start[n] != 0:
+            lo, hi = c.intervals[n]
+            rel.append((abs(c.base[n] / c.base_start[n] - 1), n,
+                        f"{n} {100 * (c.base[n] / c.base_start[n] - 1):+.1f} % "
+                        f"(95 % interval +-{50 * (hi - lo) / abs(c.base[n]):.2g} %)"))
+    rel.sort(reverse=True)
+    s = (f"On held-out segments the model's fit rose from {fb:.1f} % (START) to {fa:.2f} % (the noise "
+         f"floor is about {fl:.2f} %); largest changes: {', '.join(r[2] for r in rel[:3])}. ")
+    s += (f"Scale fixed by {c.scale}; masses and lengths are not identifiable one by one: "
+          f"{', '.join(c.not_identifiable)} kept from START.")
+    if c.poorly_determined:
+        s += " Poorly determined by these records: " + "; ".join(
+            f"{n} (try {NEXT_EXPERIMENT.get(n, 'a richer excitation')})" for n in c.poorly_determined) + "."
+    return s
+
+
+UNITS_ALL = dict(UNITS)

@@ -1,0 +1,213 @@
+"""Realistic foreign logs from a randomly drawn rig: what another lab's pendubot would record.
+
+Used by the tests that hide the truth from calibration, by the benchmark and to make the bundled
+``data/foreign_other_lab.csv``. Nothing here is measured: every log is synthesized.
+
+A *rig* is drawn around a START parameter set (:func:`draw_rig`): masses and lengths +-30 %, link
+inertias x0.6-1.5, friction x0.3-3 at both joints, a geared rotor at D1 and a geared motor at D2 (on
+link 1, passive or driven with a known torque), encoder zero offsets of a few counts. Each *log*
+(:func:`record_log`) is a run of the rig's control computer: it starts moving (released from a
+random state), samples at a jittered period (a non-real-time loop), commands a random multisine
+torque or voltage at D1 and, optionally, a known torque at D2, and writes what its encoders read.
+
+The truth is simulated independently of calibration's model: named parameters (not base
+parameters), the PWM lag as a state of the ODE, the input switched at the jittered instants, RK4 at
+1/16 of each (jittered) sample period.
+
+The foreign format (:func:`write_foreign`): columns ``time_s`` (jittered, starting at an arbitrary
+clock value), ``q1_rad`` (= phi as measured), ``q2_rad`` (= -delta: the elbow encoder counts the
+other way), ``cmd1`` (torque [N m] on a torque rig, volts on a voltage rig), ``tau2_Nm`` (the known
+torque at D2). :func:`import_map` gives the ``import`` command's --map arguments for it.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..mechanics import V_EPS
+from ..parameters import G
+from .base import named_start
+
+__all__ = ["draw_rig", "ForeignLog", "record_log", "write_foreign", "import_map", "to_course",
+           "FOREIGN_COLUMNS"]
+
+FOREIGN_COLUMNS = ("time_s", "q1_rad", "q2_rad", "cmd1", "tau2_Nm")
+
+
+def _rng(seed) -> np.random.Generator:
+    """A generator seeded by an int or a tuple of ints and strings (strings through sha256, so the
+    same tuple gives the same numbers in every process)."""
+    parts = seed if isinstance(seed, tuple) else (seed,)
+    ints = [int.from_bytes(hashlib.sha256(p.encode()).digest()[:4], "little") if isinstance(p, str)
+            else int(p) for p in parts]
+    return np.random.default_rng(ints)
+
+
+def draw_rig(seed, start, input_kind: str = "torque") -> dict:
+    """A random rig (named parameters, SI) around ``start`` (a PlantParameters or a dict).
+
+    ``seed`` seeds everything drawn (an int or a tuple such as (purpose, draw)).
+    """
+    rng = _rng(seed)
+    n = named_start(start)
+    n = dict(n)
+    for key in ("m1", "l1", "L", "m2", "l2"):
+        n[key] = n[key] * rng.uniform(0.7, 1.3)
+    for key in ("J1S", "J2S"):
+        n[key] = n[key] * rng.uniform(0.6, 1.5)
+    for key in ("r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v"):
+        n[key] = n[key] * rng.uniform(0.3, 3.0)
+    n["gear1"] = float(rng.choice([-1, 1]) * rng.uniform(3.0, 15.0))
+    n["J_rotor1"] = float(rng.uniform(2e-6, 2e-5))
+    n["gear2"] = float(rng.choice([-1, 1]) * rng.uniform(3.0, 15.0))
+    n["J_rotor2"] = float(rng.uniform(1e-6, 5e-6))
+    res = n["encoder_resolution"]
+    n["offset_phi"] = float(rng.uniform(-4.0, 4.0) * res)
+    n["offset_delta"] = float(rng.uniform(-4.0, 4.0) * res)
+    n["input"] = input_kind
+    if input_kind == "torque":
+        n["u_max"] = None
+    return n
+
+
+def _mech(n):
+    """Mass-matrix and torque coefficients of a named parameter set (the truth's own computation)."""
+    jr1, g1, jr2, g2 = n["J_rotor1"], n["gear1"], n["J_rotor2"], n["gear2"]
+    J1 = n["J1S"] + n["m1"] * n["l1"] ** 2 + n["m2"] * n["L"] ** 2
+    J2 = n["J2S"] + n["m2"] * n["l2"] ** 2
+    return np.array([J1 + jr1 * g1 ** 2 + jr2 * (1.0 - g2) ** 2, J2 + jr2 * g2 ** 2,
+                     n["m2"] * n["l2"] * n["L"], jr2 * g2 * (1.0 - g2),
+                     (n["m1"] * n["l1"] + n["m2"] * n["L"]) * G, n["m2"] * n["l2"] * G,
+                     n["r_phi_c"], n["r_phi_v"], n["r_psi_c"], n["r_psi_v"]])
+
+
+@njit(cache=True)
+def _f(x, v, w2, c, k, tpwm, torque, veps):
+    phi, phid, psi, psid, ue = x[0], x[1], x[2], x[3], x[4]
+    d = psi - phi
+    m12 = c[2] * np.cos(d) + c[3]
+    dd = psid - phid
+    f1 = c[6] * np.tanh(phid / veps) + c[7] * phid
+    f2 = c[8] * np.tanh(dd / veps) + c[9] * dd
+    tau1 = v if torque else k * ue
+    r1 = tau1 - f1 + f2 - w2 + c[2] * np.sin(d) * psid ** 2 - c[4] * np.sin(phi)
+    r2 = w2 - f2 - c[2] * np.sin(d) * phid ** 2 - c[5] * np.sin(psi)
+    det = c[0] * c[1] - m12 * m12
+    out = np.empty(5)
+    out[0] = phid
+    out[1] = (c[1] * r1 - m12 * r2) / det
+    out[2] = psid
+    out[3] = (c[0] * r2 - m12 * r1) / det
+    out[4] = 0.0 if torque else (v - ue) / tpwm
+    return out
+
+
+@njit(cache=True)
+def _truth(x0, t, cmd, w2, c, k, tpwm, torque, sub, veps):
+    n = t.size
+    out = np.zeros((n, 5))
+    x = x0.copy()
+    for j in range(n):
+        out[j] = x
+        if j == n - 1:
+            break
+        h = (t[j + 1] - t[j]) / sub
+        for _ in range(sub):
+            k1 = _f(x, cmd[j], w2[j], c, k, tpwm, torque, veps)
+            k2 = _f(x + 0.5 * h * k1, cmd[j], w2[j], c, k, tpwm, torque, veps)
+            k3 = _f(x + 0.5 * h * k2, cmd[j], w2[j], c, k, tpwm, torque, veps)
+            k4 = _f(x + h * k3, cmd[j], w2[j], c, k, tpwm, torque, veps)
+            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return out
+
+
+@dataclass
+class ForeignLog:
+    """One synthesized log: jittered ``t`` [s], measured ``phi_m``, ``delta_m`` [rad], ``cmd`` (D1 torque
+    [N m] or voltage [V]), ``u2`` [N m]; ``sample_time`` the loop's nominal period [s]; ``t0`` the
+    clock value of the first row; ``truth`` the rig's named parameters."""
+
+    t: np.ndarray
+    phi_m: np.ndarray
+    delta_m: np.ndarray
+    cmd: np.ndarray
+    u2: np.ndarray
+    sample_time: float
+    t0: float
+    truth: dict
+    seed: object
+
+
+def _multisine(rng, t, amplitude, w_lo=1.5, w_hi=25.0, n=6):
+    w = np.exp(rng.uniform(np.log(w_lo), np.log(w_hi), n))
+    ph = rng.uniform(0, 2 * np.pi, n)
+    return amplitude * np.sum(np.sin(np.outer(t, w) + ph), axis=1) / np.sqrt(n / 2.0)
+
+
+def record_log(rig: dict, seed, duration: float = 10.0, sample_time: float = 2.5e-3,
+               jitter: float = 0.05, u2_on: bool = True, noise_counts: float = 0.3) -> ForeignLog:
+    """Run the rig ``duration`` [s]: a multisine at D1 (and at D2 with ``u2_on``), from a random
+    moving start; samples at ``sample_time`` [s] with a relative jitter of ``jitter`` (uniform, each
+    period independently); encoders quantised to whole counts with ``noise_counts`` of analogue
+    noise before it (as the course's reference rig does)."""
+    rng = _rng(seed)
+    n = int(round(duration / sample_time))
+    # a timer-driven loop: each sample late or early by up to jitter * sample_time, no drift
+    t = (np.arange(n) + np.concatenate([[0.0], rng.uniform(-jitter, jitter, n - 1)])) * sample_time
+    c = _mech(rig)
+    torque = rig["input"] == "torque"
+    k = 1.0 if torque else rig["c_a"] * rig["k_i"]
+    amp_t = 0.35 * c[4]                       # torque amplitude [N m]: swings of about a radian
+    cmd = _multisine(rng, t, amp_t if torque else amp_t / k)
+    if not torque and rig.get("u_max") is not None:
+        cmd = np.clip(cmd, -1.5 * rig["u_max"], 1.5 * rig["u_max"])   # commands beyond the limit
+    u2 = _multisine(rng, t, 0.25 * c[5]) if u2_on else np.zeros(n)
+    x0 = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0), 0.0, rng.uniform(-2.0, 2.0), 0.0])
+    x0[2] = x0[0] + rng.uniform(-1.2, 1.2)
+    v = cmd if torque or rig.get("u_max") is None else np.clip(cmd, -rig["u_max"], rig["u_max"])
+    x0[4] = 0.0 if torque else v[0]
+    tpwm = float(rig["T_pwm"]) if not torque else 1.0
+    x = _truth(x0, t, np.ascontiguousarray(v), np.ascontiguousarray(u2), c, k, tpwm, torque, 16, V_EPS)
+    res = rig["encoder_resolution"]
+
+    def enc(a):
+        return res * np.floor((a + rng.normal(0.0, noise_counts * res, a.shape)) / res + 0.5)
+
+    phi_m = enc(x[:, 0] + rig["offset_phi"])
+    delta_m = enc(x[:, 2] - x[:, 0] + rig["offset_delta"])
+    return ForeignLog(t, phi_m, delta_m, cmd, u2, float(sample_time), float(rng.uniform(100, 5000)),
+                      dict(rig), seed)
+
+
+def write_foreign(path, log: ForeignLog) -> None:
+    """Write ``log`` in the foreign lab's format (see the module docstring)."""
+    arr = np.column_stack([log.t + log.t0, log.phi_m, -log.delta_m, log.cmd, log.u2])
+    with open(path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(FOREIGN_COLUMNS) + "\n")
+        for row in arr:
+            fh.write(f"{row[0]:.6f},{row[1]:.9g},{row[2]:.9g},{row[3]:.6g},{row[4]:.6g}\n")
+
+
+def import_map() -> list:
+    """The ``import`` command's ``--map`` arguments for :func:`write_foreign`'s format."""
+    return ["t=time_s", "phi=q1_rad", "delta=-q2_rad", "u=cmd1", "u2=tau2_Nm"]
+
+
+def to_course(log: ForeignLog, name: str = "foreign.csv", experiment: str = "free"):
+    """The log on the course's uniform grid (a ``dataio.Record``, ``# start: measured``): angles
+    linearly interpolated, each input the one commanded nearest to the grid instant (zero-order
+    hold), as the ``import`` command does."""
+    from ..dataio import Record
+    ts = log.sample_time
+    n = int(np.floor(log.t[-1] / ts + 1e-9)) + 1
+    tg = np.arange(n) * ts
+    idx = np.clip(np.searchsorted(log.t, tg + 0.5 * ts, side="right") - 1, 0, log.t.size - 1)
+    cols = {"t": tg, "u": log.cmd[idx], "phi": np.interp(tg, log.t, log.phi_m),
+            "delta": np.interp(tg, log.t, log.delta_m), "u2": log.u2[idx]}
+    meta = {"experiment": experiment, "equilibrium": "down-down", "sample_time": ts, "start": "measured",
+            "description": "synthesized by pendcon_course.calibration.foreign (a randomly drawn rig); "
+                           "not a real measurement"}
+    return Record(meta, cols, name)
