@@ -144,7 +144,7 @@ def _jacobian(p_full, x0, seg, sigma, free, scale, e0):
         x[:, c] += h
         Jl[..., c] = (_residuals(p_full, x, seg, sigma) - e0) / h
     m = seg.mask[..., None, None]
-    return (Jg * m).reshape(n_seg, -1, len(free)), (Jl * m).reshape(n_seg, -1, 4)
+    return (Jg * m).reshape(n_seg, 2 * n_max, len(free)), (Jl * m).reshape(n_seg, 2 * n_max, 4)
 
 
 def _reduced(Jg, Jl, e, lam=0.0):
