@@ -89,8 +89,8 @@ def fit(records, fixed: dict, drop: tuple = (), offsets0=(0.0, 0.0)) -> LinearFi
             sw = np.sqrt(wts)
             col = np.linalg.norm(Y * sw[:, None], axis=0)
             col[col == 0] = 1.0
-            theta, *_ = np.linalg.lstsq(Y * sw[:, None] / col, r * sw, rcond=None)
-            theta = theta / col
+            A = Y * sw[:, None] / col
+            theta = np.linalg.solve(A.T @ A + 1e-12 * np.eye(A.shape[1]), A.T @ (r * sw)) / col
             res = r - Y @ theta
             sig = np.array([np.std(res[eq == e]) for e in (0, 1)])
             sig[sig == 0] = 1e-12

@@ -20,7 +20,7 @@ __all__ = ["N_TH", "simulate_segments", "substeps_for"]
 N_TH = 11
 """Mechanical base parameters in ``th`` (the offsets act on the outputs only)."""
 
-H_MAX = 2.5e-4
+H_MAX = 6.25e-4
 """Largest RK4 step [s]."""
 
 
@@ -89,7 +89,7 @@ def simulate_segments(th, x0, seg) -> np.ndarray:
     ``seg`` is a :class:`.shooting.Segments` (global sample indices, lengths, sample times, PWM time
     constants and the concatenated inputs of all records).
     """
-    out = np.zeros((seg.starts.size, int(seg.n_samp.max()), 2))
+    out = np.zeros((seg.starts.size, seg.y.shape[1], 2))
     return _run(np.ascontiguousarray(th, dtype=float), np.ascontiguousarray(x0, dtype=float),
                 seg.starts, seg.n_samp, seg.ts, seg.tpwm, seg.sub, seg.u_sat, seg.ue0, seg.u2,
                 V_EPS, out)
