@@ -88,6 +88,14 @@ def build_parser() -> argparse.ArgumentParser:
                     "columns with optional sign, scale and offset (--map phi=pos1+3.14159, "
                     "--map u=-tau1*2.5, --map 't=time_ms/1000'); angles are interpolated and inputs "
                     "zero-order held onto a uniform grid; the jitter found goes into the metadata."))
+    from .calibration.command import add_arguments as _calibrate_arguments
+
+    _calibrate_arguments(sub.add_parser(
+        "calibrate", help="fit the rig's mechanics to records and write a rig profile",
+        description="Fit the mechanics of the rig (--rig START, else $PENDCON_RIG, else the course's) to "
+                    "records (open or closed loop, any start): the inertia, gravity and coupling terms, "
+                    "rotor inertias, friction of both joints, the torque constant and the encoder "
+                    "offsets; judged on held-out segments; writes a rig profile (docs/your-rig.md)."))
     return p
 
 
@@ -183,6 +191,12 @@ def _import(args) -> int:
     return run(args)
 
 
+def _calibrate(args) -> int:
+    from .calibration.command import run
+
+    return run(args)
+
+
 def _rig(args) -> int:
     return {"show": _rig_show}[args.rig_command](args)
 
@@ -219,7 +233,8 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
-               "rig-emulator": _rig_emulator, "rig": _rig, "import": _import}[args.command]
+               "rig-emulator": _rig_emulator, "rig": _rig, "import": _import,
+               "calibrate": _calibrate}[args.command]
     try:
         status = _select_rig(getattr(args, "rig", None), argv)
         if status is not None:
