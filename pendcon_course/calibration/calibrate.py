@@ -30,7 +30,7 @@ from .intervals import (NEXT_EXPERIMENT, interval_halfwidth, named_intervals, no
 from .records import from_record
 from .segment_sim import N_TH
 
-__all__ = ["Calibration", "calibrate", "MIN_SEGMENTS"]
+__all__ = ["Calibration", "calibrate", "held_out_fit", "MIN_SEGMENTS"]
 
 MIN_SEGMENTS = 20
 """Fewest training segments (0.2 s each) calibration accepts: some 5 s of data."""
@@ -98,6 +98,15 @@ def held_out_fits(cal_records, th, offsets, seg_all) -> dict:
         fits = [_nrmse(seg.y[..., c][m], yhat[..., c][m]) for c in range(2)]
         out[rec.name] = float(np.mean(fits))
     return out
+
+
+def held_out_fit(records, start, base: dict) -> dict:
+    """The held-out fit [%] per record of any base parameter set ``base`` (the judgement
+    :func:`calibrate` applies to START and to its fit; tests apply it to the truth: the noise floor)."""
+    st = named_start(start)
+    cal = [from_record(rec, st) for rec in records]
+    held = shooting.build_segments(cal, held_out=True, offsets=(base["offset_phi"], base["offset_delta"]))
+    return held_out_fits(cal, _theta(base), (base["offset_phi"], base["offset_delta"]), held)
 
 
 def _offset_of(recs, r):

@@ -10,9 +10,11 @@ link 1, passive or driven with a known torque), encoder zero offsets of a few co
 random state), samples at a jittered period (a non-real-time loop), commands a random multisine
 torque or voltage at D1 and, optionally, a known torque at D2, and writes what its encoders read.
 
-The truth is simulated independently of calibration's model: named parameters (not base
-parameters), the PWM lag as a state of the ODE, the input switched at the jittered instants, RK4 at
-1/16 of each (jittered) sample period.
+The truth is the course's own simulator (:class:`pendcon_course.simulate.Simulator`, the model the
+reference rig uses, with the rig's rotors, gears, u2 and offsets), independent of calibration's
+base-parameter model: its step is 1/:data:`FINE` of the sample period, the commands switch at the
+jittered instants (resolved to that step) and the encoders are read there, quantised to whole counts
+after 0.3 counts of analogue noise (as :class:`pendcon_course.refrig.ReferenceRig` reads them).
 
 The foreign format (:func:`write_foreign`): columns ``time_s`` (jittered, starting at an arbitrary
 clock value), ``q1_rad`` (= phi as measured), ``q2_rad`` (= -delta: the elbow encoder counts the
@@ -22,13 +24,9 @@ torque at D2). :func:`import_map` gives the ``import`` command's --map arguments
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
-from numba import njit
-
-from ..mechanics import V_EPS
-from ..parameters import G
 from .base import named_start
 
 __all__ = ["draw_rig", "ForeignLog", "record_log", "write_foreign", "import_map", "to_course",
@@ -73,55 +71,17 @@ def draw_rig(seed, start, input_kind: str = "torque") -> dict:
     return n
 
 
-def _mech(n):
-    """Mass-matrix and torque coefficients of a named parameter set (the truth's own computation)."""
-    jr1, g1, jr2, g2 = n["J_rotor1"], n["gear1"], n["J_rotor2"], n["gear2"]
-    J1 = n["J1S"] + n["m1"] * n["l1"] ** 2 + n["m2"] * n["L"] ** 2
-    J2 = n["J2S"] + n["m2"] * n["l2"] ** 2
-    return np.array([J1 + jr1 * g1 ** 2 + jr2 * (1.0 - g2) ** 2, J2 + jr2 * g2 ** 2,
-                     n["m2"] * n["l2"] * n["L"], jr2 * g2 * (1.0 - g2),
-                     (n["m1"] * n["l1"] + n["m2"] * n["L"]) * G, n["m2"] * n["l2"] * G,
-                     n["r_phi_c"], n["r_phi_v"], n["r_psi_c"], n["r_psi_v"]])
+def rig_parameters(rig: dict, base=None):
+    """The drawn rig as a :class:`~pendcon_course.parameters.PlantParameters` (``base`` gives the
+    fields a rig dict does not hold; default the course's)."""
+    from ..parameters import COURSE, PlantParameters
+    base = COURSE if base is None else base
+    names = {f.name for f in fields(PlantParameters)}
+    return base.with_(**{k: v for k, v in rig.items() if k in names})
 
 
-@njit(cache=True)
-def _f(x, v, w2, c, k, tpwm, torque, veps):
-    phi, phid, psi, psid, ue = x[0], x[1], x[2], x[3], x[4]
-    d = psi - phi
-    m12 = c[2] * np.cos(d) + c[3]
-    dd = psid - phid
-    f1 = c[6] * np.tanh(phid / veps) + c[7] * phid
-    f2 = c[8] * np.tanh(dd / veps) + c[9] * dd
-    tau1 = v if torque else k * ue
-    r1 = tau1 - f1 + f2 - w2 + c[2] * np.sin(d) * psid ** 2 - c[4] * np.sin(phi)
-    r2 = w2 - f2 - c[2] * np.sin(d) * phid ** 2 - c[5] * np.sin(psi)
-    det = c[0] * c[1] - m12 * m12
-    out = np.empty(5)
-    out[0] = phid
-    out[1] = (c[1] * r1 - m12 * r2) / det
-    out[2] = psid
-    out[3] = (c[0] * r2 - m12 * r1) / det
-    out[4] = 0.0 if torque else (v - ue) / tpwm
-    return out
-
-
-@njit(cache=True)
-def _truth(x0, t, cmd, w2, c, k, tpwm, torque, sub, veps):
-    n = t.size
-    out = np.zeros((n, 5))
-    x = x0.copy()
-    for j in range(n):
-        out[j] = x
-        if j == n - 1:
-            break
-        h = (t[j + 1] - t[j]) / sub
-        for _ in range(sub):
-            k1 = _f(x, cmd[j], w2[j], c, k, tpwm, torque, veps)
-            k2 = _f(x + 0.5 * h * k1, cmd[j], w2[j], c, k, tpwm, torque, veps)
-            k3 = _f(x + 0.5 * h * k2, cmd[j], w2[j], c, k, tpwm, torque, veps)
-            k4 = _f(x + h * k3, cmd[j], w2[j], c, k, tpwm, torque, veps)
-            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return out
+FINE = 50
+"""Simulation steps per nominal sample period: the jittered instants are resolved to 1/50 of it."""
 
 
 @dataclass
@@ -153,31 +113,35 @@ def record_log(rig: dict, seed, duration: float = 10.0, sample_time: float = 2.5
     moving start; samples at ``sample_time`` [s] with a relative jitter of ``jitter`` (uniform, each
     period independently); encoders quantised to whole counts with ``noise_counts`` of analogue
     noise before it (as the course's reference rig does)."""
+    from ..plant import Plant
+    from ..simulate import Simulator
     rng = _rng(seed)
     n = int(round(duration / sample_time))
+    fine = sample_time / FINE
     # a timer-driven loop: each sample late or early by up to jitter * sample_time, no drift
-    t = (np.arange(n) + np.concatenate([[0.0], rng.uniform(-jitter, jitter, n - 1)])) * sample_time
-    c = _mech(rig)
-    torque = rig["input"] == "torque"
-    k = 1.0 if torque else rig["c_a"] * rig["k_i"]
-    amp_t = 0.35 * c[4]                       # torque amplitude [N m]: swings of about a radian
-    cmd = _multisine(rng, t, amp_t if torque else amp_t / k)
-    if not torque and rig.get("u_max") is not None:
-        cmd = np.clip(cmd, -1.5 * rig["u_max"], 1.5 * rig["u_max"])   # commands beyond the limit
-    u2 = _multisine(rng, t, 0.25 * c[5]) if u2_on else np.zeros(n)
-    x0 = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0), 0.0, rng.uniform(-2.0, 2.0), 0.0])
+    e = np.concatenate([[0.0], rng.uniform(-jitter, jitter, n - 1)])
+    idx = np.round((np.arange(n) + e) * FINE).astype(int)
+    t = idx * fine
+    p = rig_parameters(rig)
+    torque = p.input == "torque"
+    amp_t = 0.35 * p.a1                        # torque amplitude [N m]: swings of about a radian
+    cmd = _multisine(rng, t, amp_t if torque else amp_t / p.k)
+    if not torque and p.u_max is not None:
+        cmd = np.clip(cmd, -1.5 * p.u_max, 1.5 * p.u_max)   # commands beyond the limit happen
+    u2 = _multisine(rng, t, 0.25 * p.a2) if u2_on else np.zeros(n)
+    x0 = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0), 0.0, rng.uniform(-2.0, 2.0)])
     x0[2] = x0[0] + rng.uniform(-1.2, 1.2)
-    v = cmd if torque or rig.get("u_max") is None else np.clip(cmd, -rig["u_max"], rig["u_max"])
-    x0[4] = 0.0 if torque else v[0]
-    tpwm = float(rig["T_pwm"]) if not torque else 1.0
-    x = _truth(x0, t, np.ascontiguousarray(v), np.ascontiguousarray(u2), c, k, tpwm, torque, 16, V_EPS)
-    res = rig["encoder_resolution"]
+    # the loop's commands, held from each (jittered) sampling instant to the next
+    hold = np.repeat(np.arange(n), np.diff(np.concatenate([idx, [idx[-1] + FINE]])))
+    sim = Simulator(Plant.nominal(params=p), fine, x0=x0)
+    res = sim.run(hold.size, u=cmd[hold], u2=u2[hold])
+    res_enc = p.encoder_resolution
 
     def enc(a):
-        return res * np.floor((a + rng.normal(0.0, noise_counts * res, a.shape)) / res + 0.5)
+        return res_enc * np.floor((a + rng.normal(0.0, noise_counts * res_enc, a.shape)) / res_enc + 0.5)
 
-    phi_m = enc(x[:, 0] + rig["offset_phi"])
-    delta_m = enc(x[:, 2] - x[:, 0] + rig["offset_delta"])
+    phi_m = enc(res.phi_meas[idx])
+    delta_m = enc(res.delta_meas[idx])
     return ForeignLog(t, phi_m, delta_m, cmd, u2, float(sample_time), float(rng.uniform(100, 5000)),
                       dict(rig), seed)
 
