@@ -103,10 +103,13 @@ def base_from_named(named: dict) -> dict:
             "offset_phi": n["offset_phi"], "offset_delta": n["offset_delta"]}
 
 
-CHOICES = (("l2", "l1"), ("m2", "l1"), ("l2", "m1"), ("m2", "m1"))
-"""Which of (m2, l2) carries a2 and which of (m1, l1) carries a1, tried in this order: the first
-choice that leaves every inertia positive is taken (START's masses are usually better known than
-the centres of gravity, so lengths are adjusted first)."""
+CHOICES = tuple((c2, c1) for c2 in ("l2", "m2", "J2S") for c1 in ("l1", "m1", "J1S"))
+"""Which named parameters of each link carry its base parameters, tried in this order; the first
+choice that leaves every length and inertia non-negative is taken. Link 2 (a2, M22): ``"l2"`` adjusts
+l2 (a2 = m2 l2 g) and J2S (M22), keeping START's m2; ``"m2"`` adjusts m2 and J2S, keeping l2;
+``"J2S"`` keeps START's J2S and adjusts both m2 and l2 (l2 = (M22 - J2S - J_rotor2 gear2^2) g / a2).
+Link 1 (a1, M11) the same with m1, l1, J1S. START's masses are usually better known than the centres
+of gravity, so lengths are adjusted first."""
 
 
 def named_from_base(start: dict, base: dict, check: bool = True):
@@ -134,23 +137,34 @@ def _adjust(start, base, choice):
     n = dict(start)
     rep2, rep1 = choice
     jr1, g1, g2 = float(n["J_rotor1"]), float(n["gear1"]), float(n["gear2"])
-    if rep2 == "l2":
-        n["l2"] = base["a2"] / (n["m2"] * G)
-    else:
-        n["m2"] = base["a2"] / (n["l2"] * G)
-    n["L"] = base["b"] * G / base["a2"]
-    if rep1 == "l1":
-        n["l1"] = (base["a1"] / G - n["m2"] * n["L"]) / n["m1"]
-    else:
-        n["m1"] = (base["a1"] / G - n["m2"] * n["L"]) / n["l1"]
-    reps = {"a2": rep2, "b": "L", "a1": rep1, "M22": "J2S", "M11": "J1S"}
+    reps = {}
     if not m12c_structural_zero(n):
         n["J_rotor2"] = base["M12c"] / (g2 * (1.0 - g2))
         reps["M12c"] = "J_rotor2"
     jr2 = float(n["J_rotor2"])
-    n["J2S"] = base["M22"] - n["m2"] * n["l2"] ** 2 - jr2 * g2 ** 2
-    n["J1S"] = (base["M11"] - n["m1"] * n["l1"] ** 2 - n["m2"] * n["L"] ** 2 - jr1 * g1 ** 2
-                - jr2 * (1 - g2) ** 2)
+    s2 = base["a2"] / G                                  # m2 l2
+    q2 = base["M22"] - jr2 * g2 ** 2                     # J2S + m2 l2^2
+    if rep2 == "l2":
+        n["l2"] = s2 / n["m2"]
+    elif rep2 == "m2":
+        n["m2"] = s2 / n["l2"]
+    else:
+        n["l2"] = (q2 - n["J2S"]) / s2
+        n["m2"] = s2 / n["l2"]
+    n["J2S"] = q2 - n["m2"] * n["l2"] ** 2
+    n["L"] = base["b"] * G / base["a2"]
+    s1 = base["a1"] / G - n["m2"] * n["L"]              # m1 l1
+    q1 = base["M11"] - n["m2"] * n["L"] ** 2 - jr1 * g1 ** 2 - jr2 * (1 - g2) ** 2   # J1S + m1 l1^2
+    if rep1 == "l1":
+        n["l1"] = s1 / n["m1"]
+    elif rep1 == "m1":
+        n["m1"] = s1 / n["l1"]
+    else:
+        n["l1"] = (q1 - n["J1S"]) / s1
+        n["m1"] = s1 / n["l1"]
+    n["J1S"] = q1 - n["m1"] * n["l1"] ** 2
+    reps.update({"a2": "m2" if rep2 == "m2" else "l2", "b": "L", "a1": "m1" if rep1 == "m1" else "l1",
+                 "M22": "m2" if rep2 == "J2S" else "J2S", "M11": "m1" if rep1 == "J1S" else "J1S"})
     if n.get("input", "voltage") != "torque":
         n["c_a"] = base["k"] / float(n["k_i"])
         reps["k"] = "c_a"

@@ -57,6 +57,7 @@ class Calibration:
     n_segments: int = 0
     n_held_out: int = 0
     iterations: int = 0
+    input_timing: dict = field(default_factory=dict)  # [s] per record: how late the inputs act
 
     def changed(self) -> dict:
         """Named parameters whose value differs from START's."""
@@ -74,6 +75,7 @@ class Calibration:
                 "noise_floor": {k: round(v, 3) for k, v in self.noise_floor.items()},
                 "not_identifiable": list(self.not_identifiable),
                 "poorly_determined": list(self.poorly_determined), "scale": self.scale,
+                "input_timing": {k: float(f"{v:.6g}") for k, v in self.input_timing.items()},
                 "evidence": self.evidence}
 
 
@@ -82,7 +84,7 @@ def _nrmse(y, yhat):
     return float(100.0 * (1.0 - np.linalg.norm(y - yhat) / den)) if den > 0 else float("nan")
 
 
-def held_out_fits(cal_records, th, offsets, seg_all) -> dict:
+def held_out_fits(cal_records, th, offsets, seg_all, tau=None) -> dict:
     """CONTRACT fit [%] per record on its held-out segments, each simulated with the parameters
     ``th``, ``offsets`` from its own best initial state (:func:`.shooting.fit_initial_states`)."""
     out = {}
@@ -91,6 +93,9 @@ def held_out_fits(cal_records, th, offsets, seg_all) -> dict:
         if not np.any(sel):
             continue
         seg = seg_all.subset(sel)
+        if tau is not None:        # every record's inputs at its own fitted timing
+            seg.u_sat, seg.ue0, seg.u2 = seg_all.inputs(tau)
+        seg.bounds = ()
         seg.x0_guess = shooting.initial_states(rec, seg.starts - _offset_of(cal_records, r), offsets)
         x0 = shooting.fit_initial_states(th, offsets, seg)
         yhat = shooting.predict(th, offsets, x0, seg)
@@ -155,19 +160,21 @@ def calibrate(records, start) -> Calibration:
     for n, v in fixed.items():
         base[n] = float(v)
     base["offset_phi"], base["offset_delta"] = ref.offsets
-    fitted_names = [BASE[i] for i in free] + ["offset_phi", "offset_delta"]
+    timing = [f"input_timing:{c.name}" for c in cal]
+    fitted_names = [BASE[i] for i in free] + ["offset_phi", "offset_delta"] + timing
+    base_t = dict(base, **dict(zip(timing, map(float, ref.tau))))
     dof = ref.n_segments - len(fitted_names)
     hw = interval_halfwidth(ref.cov, dof)
-    intervals = {n: [base[n] - w, base[n] + w] for n, w in zip(fitted_names, hw)}
+    intervals = {n: [base_t[n] - w, base_t[n] + w] for n, w in zip(fitted_names, hw)}
     named, reps = named_from_base(st, base)
     q = hw[0] / np.sqrt(max(ref.cov[0, 0], 1e-300))
-    intervals.update(named_intervals(st, base, fitted_names, ref.cov, q, reps))
+    intervals.update(named_intervals(st, base_t, fitted_names, ref.cov, q, reps))
     for key in ("r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v"):
         if named[key] < 0:            # a profile cannot hold a negative friction: say so
             named[key] = 0.0
     held = shooting.build_segments(cal, held_out=True, offsets=offsets)
     before = held_out_fits(cal, _theta(base_start), (st["offset_phi"], st["offset_delta"]), held)
-    after = held_out_fits(cal, ref.theta, ref.offsets, held)
+    after = held_out_fits(cal, ref.theta, ref.offsets, held, ref.tau)
     floor = {}
     for r, c in enumerate(cal):
         sel = held.rec == r
@@ -176,9 +183,10 @@ def calibrate(records, start) -> Calibration:
             floor[c.name] = float(np.mean([100 * (1 - ref.sigma[i] / np.std(y[:, i])) for i in range(2)]))
     result = Calibration(named, st, base, base_start, intervals, before, after, floor,
                          not_identifiable(st, reps, "k" in fixed and not torque),
-                         poorly_determined(base, fitted_names, hw), reps, scale,
+                         poorly_determined(base_t, fitted_names, hw), reps, scale,
                          linear=dict(lin.base), n_segments=ref.n_segments,
-                         n_held_out=int(held.starts.size), iterations=ref.iterations)
+                         n_held_out=int(held.starts.size), iterations=ref.iterations,
+                         input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)})
     result.evidence = evidence(result)
     return result
 

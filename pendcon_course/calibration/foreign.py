@@ -30,7 +30,8 @@ import numpy as np
 from .base import named_start
 
 __all__ = ["draw_rig", "ForeignLog", "record_log", "write_foreign", "import_map", "to_course",
-           "FOREIGN_COLUMNS"]
+           "FOREIGN_COLUMNS", "rig_parameters", "datasheet_start", "bundled_log", "write_bundled",
+           "BUNDLED_MAP"]
 
 FOREIGN_COLUMNS = ("time_s", "q1_rad", "q2_rad", "cmd1", "tau2_Nm")
 
@@ -146,13 +147,59 @@ def record_log(rig: dict, seed, duration: float = 10.0, sample_time: float = 2.5
                       dict(rig), seed)
 
 
-def write_foreign(path, log: ForeignLog) -> None:
-    """Write ``log`` in the foreign lab's format (see the module docstring)."""
+def write_foreign(path, log: ForeignLog, comments=()) -> None:
+    """Write ``log`` in the foreign lab's format (see the module docstring); ``comments`` become
+    leading ``#`` lines (the ``import`` command skips them)."""
     arr = np.column_stack([log.t + log.t0, log.phi_m, -log.delta_m, log.cmd, log.u2])
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
+        for line in comments:
+            fh.write(f"# {line}\n")
         fh.write(",".join(FOREIGN_COLUMNS) + "\n")
         for row in arr:
             fh.write(f"{row[0]:.6f},{row[1]:.9g},{row[2]:.9g},{row[3]:.6g},{row[4]:.6g}\n")
+
+
+def datasheet_start(rig, base=None):
+    """START as an instructor has it before calibrating ``rig`` (a PlantParameters): the course's
+    masses, lengths, inertias and friction (``base``, default the course's), but the rig's own gear
+    ratios, input kind, input limit, PWM time constant and encoder resolution (datasheet values)."""
+    from ..parameters import COURSE
+    base = COURSE if base is None else base
+    return base.with_(input=rig.input, gear1=rig.gear1, gear2=rig.gear2, u_max=rig.u_max,
+                      T_pwm=rig.T_pwm, encoder_resolution=rig.encoder_resolution)
+
+
+BUNDLED_SEED = ("other_lab", 2026)
+"""Seed of the bundled log ``data/foreign_other_lab.csv``."""
+
+
+def bundled_log(duration: float = 40.0, sample_time: float = 4e-3) -> ForeignLog:
+    """The bundled foreign log: the bundled profile ``other_lab`` (a torque-commanded rig, elbow motor
+    passive: its torque column is zero) run by the course's simulator for ``duration`` [s] at a
+    jittered ``sample_time`` [s]."""
+    from .. import rigs
+    from .base import named_start
+    rig = named_start(rigs.bundled("other_lab").parameters)
+    return record_log(rig, BUNDLED_SEED, duration=duration, sample_time=sample_time, u2_on=False)
+
+
+BUNDLED_HEADER = (
+    "other lab pendubot log (synthetic): made by the PendCon course's reference simulator from its",
+    "bundled rig profile 'other_lab' (pendcon_course/rigs/other_lab.toml) by",
+    "pendcon_course.calibration.foreign.bundled_log(); not a real measurement. Columns: time_s [s],",
+    "q1_rad lower link [rad], q2_rad elbow [rad, counted opposite to the course's delta],",
+    "cmd1 commanded torque at D1 [N m], tau2_Nm elbow motor torque [N m] (passive: 0).")
+"""The comment lines at the top of the bundled log (its metadata: what made it)."""
+
+
+def write_bundled(path) -> None:
+    """(Re)make ``data/foreign_other_lab.csv``: ``python -m pendcon_course.calibration.foreign PATH``."""
+    write_foreign(path, bundled_log(), BUNDLED_HEADER)
+
+
+BUNDLED_MAP = ["t=time_s", "phi=q1_rad", "delta=-q2_rad", "u=cmd1"]
+"""``import --map`` for the bundled log (the elbow motor is passive there: tau2_Nm is zero and is
+left out, which also keeps it readable by a data loader without the u2 column)."""
 
 
 def import_map() -> list:
@@ -175,3 +222,8 @@ def to_course(log: ForeignLog, name: str = "foreign.csv", experiment: str = "fre
             "description": "synthesized by pendcon_course.calibration.foreign (a randomly drawn rig); "
                            "not a real measurement"}
     return Record(meta, cols, name)
+
+
+if __name__ == "__main__":  # pragma: no cover - regenerates the bundled log
+    import sys
+    write_bundled(sys.argv[1] if len(sys.argv) > 1 else "data/foreign_other_lab.csv")

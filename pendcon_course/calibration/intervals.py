@@ -55,6 +55,7 @@ def named_intervals(start: dict, base: dict, names: list, cov: np.ndarray, halfw
                     representatives: dict) -> dict:
     """95 % intervals of the adjusted named parameters by the delta method; ``names`` are the base
     parameters ``cov`` is over, ``halfwidth_factor`` the t quantile."""
+    base = {k: v for k, v in base.items()}
     named, _ = named_from_base(start, base, check=False)
     outs = [v for v in representatives.values()]
     J = np.zeros((len(outs), len(names)))
@@ -71,12 +72,14 @@ def named_intervals(start: dict, base: dict, names: list, cov: np.ndarray, halfw
 
 def _with_same_choice(start, base, reps):
     from .base import _adjust
-    return _adjust(start, base, (reps["a2"], reps["a1"]))
+    c2 = "J2S" if reps["M22"] == "m2" else reps["a2"]
+    c1 = "J1S" if reps["M11"] == "m1" else reps["a1"]
+    return _adjust(start, base, (c2, c1))
 
 
 def not_identifiable(start: dict, representatives: dict, scale_fixed_by_k: bool) -> list:
     """The named mechanical parameters kept from START (structurally not determined)."""
-    keep = [n for n in ("m1", "l1", "m2", "l2") if n not in representatives.values()]
+    keep = [n for n in ("m1", "l1", "J1S", "m2", "l2", "J2S") if n not in representatives.values()]
     keep += ["J_rotor1", "gear1", "gear2"]
     if "J_rotor2" not in representatives.values():
         keep.append("J_rotor2")
@@ -92,7 +95,7 @@ def poorly_determined(base: dict, names: list, halfwidth: np.ndarray) -> list:
     out = []
     for name, w in zip(names, halfwidth):
         v = abs(base[name])
-        if name.startswith("offset"):
+        if name.startswith("offset") or name.startswith("input_timing"):
             continue
         if name.startswith("r_") and w >= v:
             out.append(name)

@@ -83,13 +83,17 @@ def _run(th, x0, starts, n_samp, ts, tpwm, sub, u_sat, ue0, u2, veps, out):
     return out
 
 
-def simulate_segments(th, x0, seg) -> np.ndarray:
+def simulate_segments(th, x0, seg, u_sat=None, ue0=None, u2=None) -> np.ndarray:
     """(phi, delta) [rad] of every segment, shape (n_segments, n_max, 2) (true angles, no offsets).
 
     ``seg`` is a :class:`.shooting.Segments` (global sample indices, lengths, sample times, PWM time
-    constants and the concatenated inputs of all records).
+    constants and the concatenated inputs of all records); ``u_sat``, ``ue0``, ``u2`` replace its
+    inputs when given.
     """
+    u_sat = seg.u_sat if u_sat is None else u_sat
+    ue0 = seg.ue0 if ue0 is None else ue0
+    u2 = seg.u2 if u2 is None else u2
     out = np.zeros((seg.starts.size, seg.y.shape[1], 2))
     return _run(np.ascontiguousarray(th, dtype=float), np.ascontiguousarray(x0, dtype=float),
-                seg.starts, seg.n_samp, seg.ts, seg.tpwm, seg.sub, seg.u_sat, seg.ue0, seg.u2,
+                seg.starts, seg.n_samp, seg.ts, seg.tpwm, seg.sub, u_sat, ue0, u2,
                 V_EPS, out)

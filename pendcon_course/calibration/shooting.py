@@ -11,6 +11,11 @@ Levenberg-Marquardt on this block-structured problem: the Jacobian (finite diffe
 are independent, so 4 extra runs give every segment's initial-state columns at once) is reduced to
 the global parameters by a Schur complement per segment.
 
+The inputs' timing relative to the encoder samples is a nuisance parameter per record, ``tau`` [s],
+fitted with the rest: a rig's loop reads its encoders and applies its command at slightly different instants,
+and ``import`` holds each input from the first grid instant after it was logged, up to a sample late.
+Leaving it out biases the inertias by more than their intervals on a jittered log.
+
 Covariance: a cluster-robust ("sandwich") estimate with the segments as clusters, after profiling
 out each segment's initial state, so residuals correlated within a segment (quantisation, small model
 errors) do not make the intervals too narrow; see :func:`covariance`.
@@ -22,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .differentiate import smooth_derivatives
-from .records import segments
+from .records import actuator_samples, segments
 from .segment_sim import N_TH, simulate_segments, substeps_for
 
 __all__ = ["Segments", "build_segments", "initial_states", "refine", "Refinement", "covariance",
@@ -39,26 +44,52 @@ class Segments:
     tpwm: np.ndarray        # [s] PWM time constant per segment (0: none)
     sub: np.ndarray         # RK4 steps per sample
     rec: np.ndarray         # index of the record of each segment
-    u_sat: np.ndarray
-    ue0: np.ndarray
-    u2: np.ndarray
+    u_sat: np.ndarray       # per global sample: the input after the limit [V or N m]
+    ue0: np.ndarray         # the actuator output at each sample instant (timing 0)
+    u2: np.ndarray          # [N m]
     y: np.ndarray           # (n_seg, n_max, 2) measured phi, delta [rad]
     mask: np.ndarray        # (n_seg, n_max) valid samples
     x0_guess: np.ndarray    # (n_seg, 4) initial state from the smoothed measurement, offsets removed
+    bounds: tuple = ()      # (first sample, end, sample time, PWM time constant) of each record
+
+    def inputs(self, tau):
+        """(u_sat, u_eff at the sample instants, u2) with each record's inputs ``tau[r]`` [s] late
+        (early when negative) relative to its encoder samples, |tau| < one sample: each sample's value
+        is the mean of the shifted zero-order-hold signal over it. Cached per ``tau``."""
+        key = tuple(float(x) for x in np.atleast_1d(tau))
+        cache = self.__dict__.setdefault("_cache", {})
+        if key not in cache:
+            if len(cache) > 8:
+                cache.clear()
+            if not any(key) or not self.bounds:
+                cache[key] = (self.u_sat, self.ue0, self.u2)
+            else:
+                us, ue, w2 = self.u_sat.copy(), self.ue0.copy(), self.u2.copy()
+                for (a, b, ts, T), tr in zip(self.bounds, np.broadcast_to(key, (len(self.bounds),))):
+                    f = tr / ts
+                    for arr, src in ((us, self.u_sat), (w2, self.u2)):
+                        if f > 0:     # late: part of each sample still holds the previous value
+                            arr[a + 1:b] = src[a + 1:b] - f * (src[a + 1:b] - src[a:b - 1])
+                        else:         # early: part of each sample already holds the next value
+                            arr[a:b - 1] = src[a:b - 1] - f * (src[a + 1:b] - src[a:b - 1])
+                    ue[a:b] = actuator_samples(us[a:b], ts, T, None)[1]
+                cache[key] = (us, ue, w2)
+        return cache[key]
 
     def subset(self, which) -> "Segments":
         """The segments selected by a boolean mask or index array."""
         f = {k: getattr(self, k) for k in ("starts", "n_samp", "ts", "tpwm", "sub", "rec", "y", "mask",
                                           "x0_guess")}
         return Segments(**{k: v[which] for k, v in f.items()}, u_sat=self.u_sat, ue0=self.ue0,
-                        u2=self.u2)
+                        u2=self.u2, bounds=self.bounds)
 
 
 def build_segments(records, held_out: bool, offsets=(0.0, 0.0)) -> Segments:
     """The training (``held_out=False``) or held-out segments of all records."""
-    st, ns, tss, tp, sb, ri, ys, x0s = [], [], [], [], [], [], [], []
+    st, ns, tss, tp, sb, ri, ys, x0s, bounds = [], [], [], [], [], [], [], [], []
     base = 0
     for r, rec in enumerate(records):
+        bounds.append((base, base + len(rec), rec.sample_time, rec.T_pwm))
         starts, n, held = segments(rec)
         sel = starts[held] if held_out else starts[~held]
         x0 = initial_states(rec, sel, offsets)
@@ -81,7 +112,8 @@ def build_segments(records, held_out: bool, offsets=(0.0, 0.0)) -> Segments:
     cat = lambda name: np.concatenate([getattr(rec, name) for rec in records])  # noqa: E731
     return Segments(np.array(st, dtype=np.int64), np.array(ns, dtype=np.int64), np.array(tss),
                     np.array(tp), np.array(sb, dtype=np.int64), np.array(ri, dtype=np.int64),
-                    cat("u_sat"), cat("u_eff0"), cat("u2"), y, mask, np.array(x0s).reshape(-1, 4))
+                    cat("u_sat"), cat("u_eff0"), cat("u2"), y, mask, np.array(x0s).reshape(-1, 4),
+                    tuple(bounds))
 
 
 def initial_states(rec, starts, offsets) -> np.ndarray:
@@ -94,9 +126,10 @@ def initial_states(rec, starts, offsets) -> np.ndarray:
     return np.column_stack([phi[s], phid[s], psi[s], psid[s]])
 
 
-def predict(th, offsets, x0, seg: Segments) -> np.ndarray:
-    """Predicted encoder readings (n_seg, n_max, 2) [rad]."""
-    y = simulate_segments(th, x0, seg)
+def predict(th, offsets, x0, seg: Segments, tau=0.0) -> np.ndarray:
+    """Predicted encoder readings (n_seg, n_max, 2) [rad] with the inputs ``tau`` [s] late (one
+    number, or one per record)."""
+    y = simulate_segments(th, x0, seg, *seg.inputs(tau))
     y[..., 0] += offsets[0]
     y[..., 1] += offsets[1]
     return y
@@ -105,11 +138,13 @@ def predict(th, offsets, x0, seg: Segments) -> np.ndarray:
 @dataclass
 class Refinement:
     """Result of :func:`refine`: ``theta`` (the N_TH mechanical base parameters), ``offsets``,
-    ``x0`` per segment, ``sigma`` per channel [rad], ``cov`` over (free mechanical, offsets),
+    ``tau`` the inputs' timing per record [s], ``x0`` per segment, ``sigma`` per channel [rad], ``cov`` over
+    (free mechanical, offsets, tau),
     ``free`` (indices into theta), ``iterations``, ``cost`` (sum of squared weighted residuals)."""
 
     theta: np.ndarray
     offsets: tuple
+    tau: np.ndarray
     x0: np.ndarray
     sigma: np.ndarray
     cov: np.ndarray
@@ -121,8 +156,8 @@ class Refinement:
 
 
 def _residuals(p_full, x0, seg, sigma):
-    th, off = p_full[:N_TH], p_full[N_TH:]
-    e = (seg.y - predict(th, off, x0, seg)) / sigma
+    th, off, tau = p_full[:N_TH], p_full[N_TH:N_TH + 2], p_full[N_TH + 2:]
+    e = (seg.y - predict(th, off, x0, seg, tau)) / sigma
     e[~seg.mask] = 0.0
     return e
 
@@ -163,25 +198,29 @@ def covariance(Jg, Jl, e, n_free):
     """Cluster-robust covariance of the scaled global parameters (clusters = segments).
 
     Each segment's initial state is profiled out: ``Jt_s = Jg_s - Jl_s (Jl_s' Jl_s)^-1 Jl_s' Jg_s``;
-    bread ``H = sum Jt_s' Jt_s``, meat ``sum (Jt_s' e_s)(Jt_s' e_s)'``; ``cov = H^-1 meat H^-1`` times
-    ``S / (S - p)`` (S segments, p global parameters), the usual small-sample correction.
+    bread ``H = sum Jt_s' Jt_s``, meat ``sum (Jt_s' e_s)(Jt_s' e_s)' / (1 - h_s)^2`` with h_s =
+    trace(Jt_s H^-1 Jt_s') the segment's leverage (the jackknife-like "CR3" correction: a segment that
+    pulls the fit towards itself hides its own residual; with tens of segments and some 15 global
+    parameters the plain sandwich is too narrow); ``cov = H^-1 meat H^-1``.
     """
     A = np.einsum("snj,snk->sjk", Jl, Jl)
     B = np.einsum("snj,snk->sjk", Jl, Jg)
     X = np.linalg.solve(A + 1e-12 * np.eye(4), B)
     Jt = Jg - np.einsum("snj,sjk->snk", Jl, X)
     H = np.einsum("snj,snk->jk", Jt, Jt)
-    score = np.einsum("snj,sn->sj", Jt, e)
-    meat = score.T @ score
     Hinv = np.linalg.pinv(H)
-    S = Jg.shape[0]
-    return Hinv @ meat @ Hinv * S / max(S - n_free, 1), Hinv
+    score = np.einsum("snj,sn->sj", Jt, e)
+    lev = np.einsum("snj,jk,snk->s", Jt, Hinv, Jt)          # each segment's share of the leverage
+    score = score / np.clip(1.0 - lev, 0.05, None)[:, None]
+    meat = score.T @ score
+    return Hinv @ meat @ Hinv, Hinv
 
 
-def fit_initial_states(th, offsets, seg: Segments, iterations: int = 4) -> np.ndarray:
+def fit_initial_states(th, offsets, seg: Segments, tau=0.0, iterations: int = 4) -> np.ndarray:
     """Each segment's initial state fitted to its own samples with the parameters held (Gauss-Newton
     per segment, starting from the filter's estimate): how the held-out segments are judged."""
-    p = np.concatenate([np.asarray(th, dtype=float), np.asarray(offsets, dtype=float)])
+    tau = np.broadcast_to(np.asarray(tau, dtype=float), (max(len(seg.bounds), 1),))
+    p = np.concatenate([np.asarray(th, dtype=float), np.asarray(offsets, dtype=float), tau])
     x0 = seg.x0_guess.copy()
     sigma = np.ones(2)
     for _ in range(iterations):
@@ -205,10 +244,12 @@ def refine(theta0, offsets0, seg: Segments, free, res_floor: float, max_iter: in
     both offsets are always fitted. ``res_floor`` [rad]: the smallest residual standard deviation
     assumed (the encoder's quantisation, resolution / sqrt(12)).
     """
-    p = np.concatenate([np.asarray(theta0, dtype=float), np.asarray(offsets0, dtype=float)])
-    gfree = tuple(free) + (N_TH, N_TH + 1)
+    n_rec = len(seg.bounds)
+    p = np.concatenate([np.asarray(theta0, dtype=float), np.asarray(offsets0, dtype=float), np.zeros(n_rec)])
+    gfree = tuple(free) + tuple(range(N_TH, N_TH + 2 + n_rec))
     ref = np.abs(p).copy()
-    ref[N_TH:] = 1e-3
+    ref[N_TH:N_TH + 2] = 1e-3
+    ref[N_TH + 2:] = [0.1 * b[2] for b in seg.bounds]
     scale = np.where(ref > 0, ref, 1e-4)
     for i in range(6, 10):  # friction coefficients can be tiny: scale by the inertia's size
         scale[i] = max(scale[i], 1e-3 * abs(p[0]))
@@ -257,6 +298,6 @@ def refine(theta0, offsets0, seg: Segments, free, res_floor: float, max_iter: in
     cov_s, _ = covariance(Jg, Jl, e.reshape(e.shape[0], -1), len(gfree))
     sc = scale[list(gfree)]
     cov = cov_s * np.outer(sc, sc)
-    return Refinement(p[:N_TH], (float(p[N_TH]), float(p[N_TH + 1])), x0, sigma.copy(), cov,
+    return Refinement(p[:N_TH], (float(p[N_TH]), float(p[N_TH + 1])), p[N_TH + 2:].copy(), x0, sigma.copy(), cov,
                       tuple(free), it, float(np.sum(e ** 2)), int(seg.starts.size),
                       int(seg.mask.sum() * 2))
