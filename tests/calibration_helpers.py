@@ -18,7 +18,7 @@ from pendcon_course.calibration.base import named_start
 from pendcon_course.logimport import _zoh, import_log
 from pendcon_course.parameters import COURSE
 
-__all__ = ["Draw", "make_draw", "truth_base", "covered"]
+__all__ = ["Draw", "make_draw", "truth_base", "covered", "import_foreign"]
 
 
 class Draw:
@@ -28,7 +28,8 @@ class Draw:
         self.truth, self.start, self.records, self.logs, self.paths = truth, start, records, logs, paths
 
 
-def _import(path, log):
+def import_foreign(path, log):
+    """The `import` step on a foreign log written by `foreign.write_foreign`."""
     maps = foreign.import_map()
     try:
         return import_log(path, maps, sample_time=log.sample_time, start="measured")
@@ -53,7 +54,7 @@ def make_draw(purpose: str, draw: int, tmpdir, kind: str | None = None, n_logs: 
         log = foreign.record_log(truth, (purpose, draw, i), duration=duration, sample_time=ts, u2_on=u2_on)
         path = os.path.join(str(tmpdir), f"{purpose}_{draw}_{i}.csv")
         foreign.write_foreign(path, log)
-        records.append(_import(path, log))
+        records.append(import_foreign(path, log))
         logs.append(log)
         paths.append(path)
     start = named_start(COURSE)
