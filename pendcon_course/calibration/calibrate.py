@@ -30,7 +30,7 @@ from .intervals import (NEXT_EXPERIMENT, interval_halfwidth, named_intervals, no
 from .records import from_record
 from .segment_sim import N_TH
 
-__all__ = ["Calibration", "calibrate", "held_out_fit", "MIN_SEGMENTS"]
+__all__ = ["Calibration", "calibrate", "held_out_fit", "held_out_predictions", "MIN_SEGMENTS"]
 
 MIN_SEGMENTS = 20
 """Fewest training segments (0.2 s each) calibration accepts: some 5 s of data."""
@@ -112,6 +112,23 @@ def held_out_fit(records, start, base: dict) -> dict:
     cal = [from_record(rec, st) for rec in records]
     held = shooting.build_segments(cal, held_out=True, offsets=(base["offset_phi"], base["offset_delta"]))
     return held_out_fits(cal, _theta(base), (base["offset_phi"], base["offset_delta"]), held)
+
+
+def held_out_predictions(record, start, base: dict, tau: float = 0.0):
+    """Every held-out segment of one record as ``(t [s], measured (n, 2), predicted (n, 2))`` for the
+    base parameters ``base`` (phi, delta [rad]; the prediction from the segment's best start), to
+    plot what :func:`calibrate` judged."""
+    st = named_start(start)
+    c = from_record(record, st)
+    off = (base["offset_phi"], base["offset_delta"])
+    seg = shooting.build_segments([c], held_out=True, offsets=off)
+    if tau:
+        seg.u_sat, seg.ue0, seg.u2 = seg.inputs([tau])
+        seg.bounds = ()
+    x0 = shooting.fit_initial_states(_theta(base), off, seg)
+    y = shooting.predict(_theta(base), off, x0, seg)
+    return [((s + np.arange(n)) * c.sample_time, seg.y[i, :n], y[i, :n])
+            for i, (s, n) in enumerate(zip(seg.starts, seg.n_samp))]
 
 
 def _offset_of(recs, r):

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import t as student_t
 
-from .base import base_from_named, named_from_base
+from .base import base_from_named
 
 __all__ = ["interval_halfwidth", "named_intervals", "not_identifiable", "poorly_determined", "WIDE",
            "NEXT_EXPERIMENT"]
@@ -55,8 +55,7 @@ def named_intervals(start: dict, base: dict, names: list, cov: np.ndarray, halfw
                     representatives: dict) -> dict:
     """95 % intervals of the adjusted named parameters by the delta method; ``names`` are the base
     parameters ``cov`` is over, ``halfwidth_factor`` the t quantile."""
-    base = {k: v for k, v in base.items()}
-    named, _ = named_from_base(start, base, check=False)
+    named, _ = _with_same_choice(start, base, representatives)
     outs = [v for v in representatives.values()]
     J = np.zeros((len(outs), len(names)))
     for j, name in enumerate(names):
