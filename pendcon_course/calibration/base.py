@@ -33,7 +33,7 @@ import numpy as np
 
 from ..parameters import G
 
-__all__ = ["BASE", "UNITS", "CHOICES", "NAMED_DEFAULTS", "named_start", "base_from_named",
+__all__ = ["BASE", "UNITS", "DESCRIPTION", "CHOICES", "NAMED_DEFAULTS", "named_start", "base_from_named",
            "named_from_base", "CalibrationError"]
 
 BASE = ("M11", "M22", "b", "M12c", "a1", "a2", "r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v", "k",
@@ -61,11 +61,6 @@ DESCRIPTION = {
 NAMED_DEFAULTS = {"J_rotor1": 0.0, "gear1": 1.0, "J_rotor2": 0.0, "gear2": 1.0, "offset_phi": 0.0,
                   "offset_delta": 0.0, "input": "voltage"}
 """Values of the rotor, gear, offset and input fields for a parameter set that predates them."""
-
-MECHANICAL = ("m1", "l1", "J1S", "L", "m2", "l2", "J2S", "r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v",
-              "J_rotor1", "gear1", "J_rotor2", "gear2", "offset_phi", "offset_delta", "c_a", "k_i",
-              "u_max", "T_pwm", "encoder_resolution", "input")
-"""The named parameters calibration reads from START (the others of a profile are passed through)."""
 
 
 class CalibrationError(ValueError):
@@ -96,7 +91,7 @@ def base_from_named(named: dict) -> dict:
     m11 = n["J1S"] + n["m1"] * n["l1"] ** 2 + n["m2"] * n["L"] ** 2 + jr1 * g1 ** 2 + jr2 * (1 - g2) ** 2
     m22 = n["J2S"] + n["m2"] * n["l2"] ** 2 + jr2 * g2 ** 2
     torque = n.get("input", "voltage") == "torque"
-    return {"M11": m11, "M22": m22, "b": n["m2"] * n["l2"] * n["L"], "M12c": jr2 * g2 * (1 - g2),
+    return {"M11": m11, "M22": m22, "b": n["m2"] * n["l2"] * n["L"], "M12c": jr2 * g2 * (1 - g2) + 0.0,
             "a1": (n["m1"] * n["l1"] + n["m2"] * n["L"]) * G, "a2": n["m2"] * n["l2"] * G,
             "r_phi_c": n["r_phi_c"], "r_phi_v": n["r_phi_v"], "r_psi_c": n["r_psi_c"],
             "r_psi_v": n["r_psi_v"], "k": 1.0 if torque else n["c_a"] * n["k_i"],

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import linear_fit, shooting
-from .base import BASE, UNITS, CalibrationError, base_from_named, m12c_structural_zero, named_from_base, \
+from .base import BASE, CalibrationError, base_from_named, m12c_structural_zero, named_from_base, \
     named_start
 from .intervals import (NEXT_EXPERIMENT, interval_halfwidth, named_intervals, not_identifiable,
                         poorly_determined)
@@ -223,12 +223,10 @@ def evidence(c: Calibration) -> str:
     rel.sort(reverse=True)
     s = (f"On held-out segments the model's fit rose from {fb:.1f} % (START) to {fa:.2f} % (the noise "
          f"floor is about {fl:.2f} %); largest changes: {', '.join(r[2] for r in rel[:3])}. ")
-    s += (f"Scale fixed by {c.scale}; masses and lengths are not identifiable one by one: "
-          f"{', '.join(c.not_identifiable)} kept from START.")
+    s += (f"Scale fixed by {c.scale}. Records determine only combinations of the masses, lengths and "
+          f"inertias: {', '.join(c.not_identifiable)} are not identifiable and kept from START.")
     if c.poorly_determined:
         s += " Poorly determined by these records: " + "; ".join(
             f"{n} (try {NEXT_EXPERIMENT.get(n, 'a richer excitation')})" for n in c.poorly_determined) + "."
     return s
 
-
-UNITS_ALL = dict(UNITS)

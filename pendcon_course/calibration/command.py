@@ -52,7 +52,7 @@ def run(args) -> int:
     """Handle ``calibrate``; returns the exit status (DataErrors reach the CLI's one-line handler)."""
     from .. import dataio, rigs
     from ..dataio import DataError
-    from .base import CalibrationError
+    from .base import DESCRIPTION, UNITS, CalibrationError
     from .calibrate import calibrate
 
     records = [dataio.load(f) for f in args.files]
@@ -68,11 +68,12 @@ def run(args) -> int:
         sys.stdout.write(json.dumps(cal.to_json()) + "\n")
         return 0
     out = [f"{args.output}: rig profile written (START: {profile.name})", "",
-           f"{'base parameter':14s} {'START':>12s} {'fitted':>12s}   95 % interval"]
+           f"{'base parameter':14s} {'START':>12s} {'fitted':>12s}   {'95 % interval':28s} unit, meaning"]
     for n, v in cal.base.items():
         if n in cal.intervals:
             lo, hi = cal.intervals[n]
-            out.append(f"{n:14s} {cal.base_start[n]:12.6g} {v:12.6g}   [{lo:.6g}, {hi:.6g}]")
+            out.append(f"{n:14s} {cal.base_start[n]:12.6g} {v:12.6g}   [{lo:.6g}, {hi:.6g}]".ljust(72)
+                       + f"{UNITS[n]}, {DESCRIPTION[n]}")
     out.append("")
     for f in cal.fit_after:
         out.append(f"held-out fit {f}: {cal.fit_before[f]:.2f} % -> {cal.fit_after[f]:.3f} % "
