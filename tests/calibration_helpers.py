@@ -15,7 +15,7 @@ import numpy as np
 
 from pendcon_course.calibration import base_from_named, foreign
 from pendcon_course.calibration.base import named_start
-from pendcon_course.logimport import _zoh, import_log
+from pendcon_course.logimport import import_log
 from pendcon_course.parameters import COURSE
 
 __all__ = ["Draw", "make_draw", "truth_base", "covered", "import_foreign"]
@@ -30,16 +30,7 @@ class Draw:
 
 def import_foreign(path, log):
     """The `import` step on a foreign log written by `foreign.write_foreign`."""
-    maps = foreign.import_map()
-    try:
-        return import_log(path, maps, sample_time=log.sample_time, start="measured")
-    except Exception as exc:  # noqa: BLE001 - the importer predates the u2 column (model stage 3)
-        if "u2" not in str(exc):
-            raise
-    rec = import_log(path, [m for m in maps if not m.startswith("u2=")], sample_time=log.sample_time,
-                     start="measured")
-    rec.columns["u2"] = _zoh(log.t, log.u2, rec.t)      # the importer's own zero-order hold
-    return rec
+    return import_log(path, foreign.import_map(), sample_time=log.sample_time, start="measured")
 
 
 def make_draw(purpose: str, draw: int, tmpdir, kind: str | None = None, n_logs: int = 4,

@@ -106,12 +106,12 @@ def _run(*args, env=None):
 
 @pytest.mark.slow
 def test_command_line_writes_a_profile_and_one_json(tmp_path):
-    d = make_draw("cli", 1, tmp_path, kind="torque", n_logs=3, u2_on=False)
+    d = make_draw("cli", 0, tmp_path, kind="voltage", n_logs=3)       # u2 fixes the scale, k is fitted
     files = []
     for i, rec in enumerate(d.records):
-        rec.columns.pop("u2", None)
         files.append(str(tmp_path / f"rec{i}.csv"))
         dataio.save(files[-1], rec)
+        assert "u2" in dataio.load(files[-1]).columns
     rigs.save(tmp_path / "start.toml", foreign_start(d), "start")
     out = _run("--rig", str(tmp_path / "start.toml"), "calibrate", *files, "-o",
                str(tmp_path / "fit.toml"), "--json")
@@ -124,7 +124,8 @@ def test_command_line_writes_a_profile_and_one_json(tmp_path):
     b = base_from_named(named_start(rigs.load(tmp_path / "fit.toml").parameters))
     for n, (lo, hi) in j["intervals"].items():
         if n in b:
-            assert lo <= b[n] <= hi, n
+            assert lo <= b[n] <= hi, n                 # the profile holds the fitted values
+    assert "k" in j["intervals"] and "c_a" in j["parameters"]
 
 
 def test_command_line_bad_input_is_one_line(tmp_path, capsys):
@@ -134,8 +135,7 @@ def test_command_line_bad_input_is_one_line(tmp_path, capsys):
     assert main(["calibrate", str(bad), "-o", str(tmp_path / "x.toml")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "bad.csv" in err
-    d = make_draw("cli_short", 0, tmp_path, n_logs=1, duration=1.0, u2_on=False)
-    d.records[0].columns.pop("u2")
+    d = make_draw("cli_short", 0, tmp_path, n_logs=1, duration=1.0)
     dataio.save(tmp_path / "short.csv", d.records[0])
     assert main(["calibrate", str(tmp_path / "short.csv"), "-o", str(tmp_path / "x.toml")]) == 2
     err = capsys.readouterr().err

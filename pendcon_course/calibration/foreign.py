@@ -197,9 +197,9 @@ def write_bundled(path) -> None:
     write_foreign(path, bundled_log(), BUNDLED_HEADER)
 
 
-BUNDLED_MAP = ["t=time_s", "phi=q1_rad", "delta=-q2_rad", "u=cmd1"]
-"""``import --map`` for the bundled log (the elbow motor is passive there: tau2_Nm is zero and is
-left out, which also keeps it readable by a data loader without the u2 column)."""
+BUNDLED_MAP = ["t=time_s", "phi=q1_rad", "delta=-q2_rad", "u=cmd1", "u2=tau2_Nm"]
+"""``import --map`` for the bundled log (the same as :func:`import_map`; its tau2_Nm is zero: the
+elbow motor is passive)."""
 
 
 def import_map() -> list:
