@@ -141,3 +141,32 @@ def test_command_line_bad_input_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "too little data" in err and err.count("\n") == 1 and "short.csv" in err
     assert not (tmp_path / "x.toml").exists()
+
+
+def test_a_closed_loop_record_calibrates_with_an_open_loop_one(tmp_path):
+    """Closed loop at up-up (the course's pole placement designed for the drawn rig, a multisine
+    disturbance) plus one 5 s swing: the truth inside the intervals, and on the held-out closed-loop
+    segments a misfit within 10 % of the true parameters' own."""
+    from pendcon_course.calibration import foreign
+    from pendcon_course.designs import pole_placement
+    from tests.calibration_helpers import import_foreign
+    d = make_draw("closed", 1, tmp_path, n_logs=1)
+    log = foreign.record_closed_loop(d.truth, ("closed", 1, "loop"), pole_placement(
+        params=foreign.rig_parameters(d.truth)).K, duration=10.0)
+    assert log.t.size == 4000                       # it stayed up for the whole record
+    foreign.write_foreign(tmp_path / "loop.csv", log)
+    recs = [import_foreign(tmp_path / "loop.csv", log)] + d.records
+    cal = calibrate(recs, d.start)
+    assert all(covered(cal, d).values())
+    truth_fit = held_out_fit(recs, d.start, truth_base(d))
+    assert 100 - cal.fit_after["loop.csv"] <= 1.1 * (100 - truth_fit["loop.csv"])
+
+
+def test_records_without_motion_are_refused(tmp_path):
+    from pendcon_course.dataio import Record
+    n = 4000
+    rest = Record({"experiment": "free", "equilibrium": "down-down", "sample_time": 2.5e-3},
+                  {"t": np.arange(n) * 2.5e-3, "u": np.zeros(n), "phi": np.zeros(n), "delta": np.zeros(n)},
+                  "rest.csv")
+    with pytest.raises(CalibrationError, match="do not excite"):
+        calibrate([rest], COURSE)

@@ -29,7 +29,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from .base import named_start
 
-__all__ = ["draw_rig", "ForeignLog", "record_log", "write_foreign", "import_map", "to_course",
+__all__ = ["draw_rig", "ForeignLog", "record_log", "record_closed_loop", "write_foreign", "import_map", "to_course",
            "FOREIGN_COLUMNS", "rig_parameters", "datasheet_start", "bundled_log", "write_bundled",
            "BUNDLED_MAP"]
 
@@ -145,6 +145,28 @@ def record_log(rig: dict, seed, duration: float = 10.0, sample_time: float = 2.5
     delta_m = enc(res.delta_meas[idx])
     return ForeignLog(t, phi_m, delta_m, cmd, u2, float(sample_time), float(rng.uniform(100, 5000)),
                       dict(rig), seed)
+
+
+def record_closed_loop(rig: dict, seed, controller, duration: float = 10.0, sample_time: float = 2.5e-3,
+                       noise_counts: float = 0.3) -> ForeignLog:
+    """The rig balanced at up-up by ``controller`` (u = K y, a StateSpace, e.g. a course design for the
+    rig), pushed by a multisine input disturbance of 3 % of the gravity torque a1; sampled
+    uniformly (a real-time loop). ``cmd`` is what the loop commanded (controller output plus the
+    disturbance), as a rig logs it."""
+    from ..plant import Plant
+    from ..simulate import Simulator
+    rng = _rng(seed)
+    p = rig_parameters(rig)
+    n = int(round(duration / sample_time))
+    t = np.arange(n) * sample_time
+    d = _multisine(rng, t, 0.03 * p.a1 / p.k, w_lo=1.0, w_hi=20.0)
+    res_enc = p.encoder_resolution
+    sim = Simulator(Plant.nominal(params=p), sample_time, controller, equilibrium="up-up", quantize=True,
+                    noise_std=noise_counts * res_enc, seed=int(rng.integers(2 ** 31)), abort_angle=1.0)
+    res = sim.run(n, d=d)
+    m = res.t.size
+    return ForeignLog(res.t, res.y_meas[:, 1], res.y_meas[:, 0], res.u, np.zeros(m), float(sample_time),
+                      float(rng.uniform(100, 5000)), dict(rig), seed)
 
 
 def write_foreign(path, log: ForeignLog, comments=()) -> None:
