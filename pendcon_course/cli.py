@@ -92,6 +92,14 @@ def build_parser() -> argparse.ArgumentParser:
                     "columns with optional sign, scale and offset (--map phi=pos1+3.14159, "
                     "--map u=-tau1*2.5, --map 't=time_ms/1000'); angles are interpolated and inputs "
                     "zero-order held onto a uniform grid; the jitter found goes into the metadata."))
+    from .calibration.command import add_arguments as _calibrate_arguments
+
+    _calibrate_arguments(sub.add_parser(
+        "calibrate", help="fit the rig's mechanics to records and write a rig profile",
+        description="Fit the mechanics of the rig (--rig START, else $PENDCON_RIG, else the course's) to "
+                    "records (open or closed loop, any start): the inertia, gravity and coupling terms, "
+                    "rotor inertias, friction of both joints, the torque constant and the encoder "
+                    "offsets; judged on held-out segments; writes a rig profile (docs/your-rig.md)."))
     c = sub.add_parser("rig-conformance", help="check a rig device against the wire protocol",
                        description="Run every check of docs/rig-protocol.md against the device at URL "
                                    "(socket://127.0.0.1:PORT for the emulator or a TCP bridge, or a "
@@ -199,6 +207,12 @@ def _import(args) -> int:
     return run(args)
 
 
+def _calibrate(args) -> int:
+    from .calibration.command import run
+
+    return run(args)
+
+
 def _rig(args) -> int:
     return {"show": _rig_show}[args.rig_command](args)
 
@@ -242,7 +256,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
                "rig-emulator": _rig_emulator, "rig-conformance": _rig_conformance, "rig": _rig,
-               "import": _import}[args.command]
+               "import": _import, "calibrate": _calibrate}[args.command]
     try:
         status = _select_rig(getattr(args, "rig", None), argv)
         if status is not None:
