@@ -25,7 +25,8 @@ from .linearize import up_up
 from .mechanics import state_names
 from .parameters import NOMINAL
 
-__all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json"]
+__all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json", "strict_json",
+           "NULL_REASONS"]
 
 PARTS = ("pendcon_course.identification.report_part",
          "pendcon_course.designs.report_part",
@@ -81,9 +82,45 @@ def controller_json(K, settings: dict) -> dict:
             "sign": "u = K y", "inputs": ["delta", "phi"], "output": "u", "settings": settings}
 
 
+NULL_REASONS = {
+    "rho": "A_spring / A_friction is undefined: the friction run fell or the spring run ended before the "
+           "lock-in window",
+    "friction_amplitude": "the run kicked by 0.02 rad fell, so there is no permanent friction oscillation",
+    "phi_spring_amplitude": "the deflection run ended before the lock-in window (0.5..3.5 s)",
+    "measured_frequency": "the deflection run ended before the lock-in window (0.5..3.5 s)",
+    "resonance_pole_real": "the loop has no pole above 1000 rad/s",
+    "gain_margin": "the loop has no phase crossover",
+    "phase_margin_deg": "the loop has no gain crossover",
+}
+"""Why a number of ``summary.json`` can be missing, by key (others get a generic reason)."""
+
+
+def strict_json(obj, path: str = "", reasons: dict | None = None):
+    """``(copy, reasons)``: ``obj`` with every non-finite float (NaN, +-Infinity, which strict JSON
+    parsers refuse) replaced by None; ``reasons`` maps each such value's path ("a.b[2]") to one line
+    saying why it is missing (:data:`NULL_REASONS`, else the value it had)."""
+    reasons = {} if reasons is None else reasons
+    if isinstance(obj, (np.floating, float)) and not np.isfinite(obj):
+        key = path.rsplit(".", 1)[-1].split("[", 1)[0]
+        reasons[path] = f"{NULL_REASONS.get(key, 'not a finite number')} (was {float(obj)!r})"
+        return None, reasons
+    if isinstance(obj, dict):
+        return {k: strict_json(v, f"{path}.{k}" if path else str(k), reasons)[0] for k, v in obj.items()}, reasons
+    if isinstance(obj, (list, tuple)):
+        return [strict_json(v, f"{path}[{i}]", reasons)[0] for i, v in enumerate(obj)], reasons
+    if isinstance(obj, np.ndarray):
+        return strict_json(obj.tolist(), path, reasons)
+    return obj, reasons
+
+
 def _dump(path, obj):
+    """Write ``obj`` as strict JSON (allow_nan=False): non-finite numbers become null, and their reasons
+    go to a top-level ``"null_reasons"`` {path: reason} when there are any."""
+    clean, reasons = strict_json(obj)
+    if reasons and isinstance(clean, dict):
+        clean["null_reasons"] = reasons
     with open(path, "w", encoding="utf-8") as fh:
-        json.dump(obj, fh, indent=1, default=_jsonable)
+        json.dump(clean, fh, indent=1, default=_jsonable, allow_nan=False)
         fh.write("\n")
 
 
