@@ -77,11 +77,11 @@ def fig_3_1(ctx):
 
 @claim("III.4", "For a large r the LQ closed-loop poles are the stable poles of the plant and the "
                 "mirrored unstable ones, as with the pole placement.",
-       "The LQ state feedback (the context's first large r, q_e = 0.5): its four fastest closed-loop poles "
+       "The LQ state feedback with the r of the LQ/H2 pair (q_e = 0.5): its four fastest closed-loop poles "
        "lie within 5 % of -omega_1, -omega_1, -omega_2, -omega_2.")
 def lq_mirrored(ctx):
     from ..designs.lq import LQ_DEFAULTS, lq_gain
-    r = ctx.r_equivalent(ctx.tuning.lq_r[0])
+    r = lq_h2_pair(ctx)["r"]
     _, poles = lq_gain(r, LQ_DEFAULTS["q_e"], "double", ctx.params)
     pz = pole_zero_structure(ctx.params)
     fast = np.sort(np.abs(poles))[-4:]

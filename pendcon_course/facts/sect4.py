@@ -19,6 +19,8 @@ SLOPE_TOL = 5.0
 """|measured - paper| [dB/decade] that still counts as the paper's slope."""
 SAME = 1.5
 """'approximately the same' / 'only mildly degraded': within this factor [-]."""
+SETTLE_FLOOR = 0.1
+"""[s] H-infinity's settling time is taken as at least this in the ratio (it may never leave the band)."""
 DRIFT_MAX = 0.01
 """Largest drift [rad] (range of the 1 s moving average after settling) that counts as none."""
 
@@ -77,14 +79,14 @@ def allpass_degrades_hinf(ctx):
 @claim("IV.4", "The mu controller has approximately the same performance for the nominal plant as the "
                "H-infinity controller.",
        f"6 V runs on the extended plant: mu survives, its IAE and its settling time are each within "
-       f"{SAME:g} x H-infinity's, and it does not drift after settling (drift <= {DRIFT_MAX:g} rad).")
+       f"{SAME:g} x H-infinity's (whose settling time counts as at least {SETTLE_FLOOR:g} s), and it does not drift after settling (drift <= {DRIFT_MAX:g} rad).")
 def mu_like_hinf(ctx):
     hm, mm = _hinf_run(ctx), _mu_run(ctx)
     nums = {"hinf": _short(hm), "mu": _short(mm), "drift_max": DRIFT_MAX}
     if not (mm["survives"] and hm["survives"]) or mm["settling_time"] is None or hm["settling_time"] is None:
         return False, nums
     iae = mm["iae"] / hm["iae"]
-    ts = mm["settling_time"] / max(hm["settling_time"], 1e-3)
+    ts = mm["settling_time"] / max(hm["settling_time"], SETTLE_FLOOR)
     drift_ok = mm["drift"] is not None and mm["drift"] <= DRIFT_MAX
     nums |= {"iae_ratio": iae, "settling_ratio": ts}
     return bool(iae <= SAME and ts <= SAME and drift_ok), nums
