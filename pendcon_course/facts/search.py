@@ -184,11 +184,16 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     starts = None
     if a.start:
-        from .. import rigs
+        from ..cli import _rig_parameters
+        from ..dataio import DataError
         starts = {}
         for path in a.start:
-            prof = rigs.load(path)
-            starts[prof.name] = prof.parameters
+            try:
+                name, params = _rig_parameters(path)
+            except DataError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+            starts[name] = params
     res = search(a.seed, a.rigs, a.top, a.tunings, starts, a.spread,
                  log=lambda s: print(s, file=sys.stderr, flush=True))
     best = res["best"]
