@@ -21,6 +21,10 @@ profile). Run (single process; minutes, not hours)::
 
     nice -n 10 python -m pendcon_course.facts.search --seed 1 --rigs 24 --top 3 --tunings 10 \
         --out paper_facts.toml --json search.json
+
+``--tradeoff`` prints instead the Sect. IV weight grid (:func:`tradeoff_sect4`) that shows why the
+T_i roll-off, the all-pass degradation of H-infinity, mu's nominal performance and its robust
+performance do not hold together on the course's rig.
 """
 from __future__ import annotations
 
@@ -39,7 +43,7 @@ from .context import COURSE_TUNING, FactsContext, Tuning
 from .registry import CLAIMS
 
 __all__ = ["draw_rig", "draw_sect4", "draw_sect5", "retune", "search", "write_profile", "main",
-           "MECHANICS", "STARTS"]
+           "tradeoff_sect4", "MECHANICS", "STARTS", "HINF_GRID", "MU_GRID"]
 
 MECHANICS = ("m1", "l1", "J1S", "L", "m2", "l2", "J2S")
 """The mechanical parameters drawn in stage 1 (besides c_a and r_phi_c)."""
@@ -154,6 +158,48 @@ def search(seed: int = 0, rigs: int = 24, top: int = 3, tunings: int = 10, start
                      "facts": facts_json(best["facts"], best["name"], tuning=best["tuning"])}}
 
 
+HINF_GRID = {"k1": (400.0, 1000.0, 2500.0), "k2": (5e3, 1.5e4, 4e4), "w_N": (60.0, 100.0), "W_d": (10.0, 30.0)}
+"""The H-infinity weights of :func:`tradeoff_sect4` (W2 corners that give about -80 dB/decade)."""
+MU_GRID = {"k1": (300.0, 600.0, 1200.0), "k2": (1e4, 4e4), "w_N": (10.0, 40.0, 100.0), "W_d": (15.0, 30.0)}
+"""The mu performance weights of :func:`tradeoff_sect4`."""
+
+
+def tradeoff_sect4(params: PlantParameters = NOMINAL, log=None) -> dict:
+    """Why IV.2-IV.4 and IV.6 conflict: each H-infinity design of :data:`HINF_GRID` (T_i roll-off,
+    6 V IAE and settling, whether the all-pass makes its linear loop unstable, the all-pass IAE ratio)
+    and each mu design of :data:`MU_GRID` (RP peak, IAE, settling, drift) on ``params``."""
+    import itertools
+
+    from .sect4 import _hinf_run, _mu_run
+    out = {"hinf": [], "mu": []}
+    for key, grid in (("hinf", HINF_GRID), ("mu", MU_GRID)):
+        for vals in itertools.product(*grid.values()):
+            w = dict(zip(grid, vals))
+            t = COURSE_TUNING.with_(**{key: getattr(COURSE_TUNING, key).with_(**w)})
+            ctx = FactsContext(params, t)
+            row = dict(w)
+            try:
+                K = getattr(ctx, key)().K
+            except ValueError as exc:
+                row["error"] = str(exc).splitlines()[0]
+                out[key].append(row)
+                continue
+            run = _hinf_run if key == "hinf" else _mu_run
+            m, a = run(ctx), run(ctx, "allpass")
+            row |= {"iae": m["iae"], "settling_time": m["settling_time"], "peak_phi": m["peak_phi"],
+                    "drift": m["drift"], "allpass_stable": ctx.max_real(K, "allpass") < -1e-6,
+                    "allpass_iae_ratio": (a["iae"] / m["iae"]) if (a["iae"] and m["iae"]) else None}
+            if key == "hinf":
+                row["rolloff"] = ctx.rolloff(K)
+            else:
+                row["rp_peak"] = ctx.robustness("mu")["RP"]["peak"]
+            out[key].append(row)
+            if log:
+                log(f"{key} {w}: " + ", ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}"
+                                               for k, v in row.items() if k not in w))
+    return out
+
+
 def write_profile(path: str, params: PlantParameters, name: str, notes: str | None = None,
                   reference: PlantParameters = NOMINAL) -> None:
     """Write a rig profile (``pendcon-rig = 1``, name, input, [parameters]) holding every parameter of
@@ -181,6 +227,8 @@ def main(argv=None) -> int:
                     help="a rig profile to start from (repeatable; default: the bundled sets)")
     ap.add_argument("--out", help="write the best rig as a rig profile (TOML) here")
     ap.add_argument("--json", help="write the whole search record (strict JSON) here")
+    ap.add_argument("--tradeoff", action="store_true",
+                    help="instead of searching, print the Sect. IV weight trade-off on the (first) start rig")
     a = ap.parse_args(argv)
     starts = None
     if a.start:
@@ -194,6 +242,14 @@ def main(argv=None) -> int:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
             starts[name] = params
+    if a.tradeoff:
+        params = next(iter(starts.values())) if starts else NOMINAL
+        rec = tradeoff_sect4(params, log=print)
+        if a.json:
+            from ..report import strict_json
+            with open(a.json, "w", encoding="utf-8") as fh:
+                json.dump(strict_json(rec)[0], fh, indent=1, allow_nan=False)
+        return 0
     res = search(a.seed, a.rigs, a.top, a.tunings, starts, a.spread,
                  log=lambda s: print(s, file=sys.stderr, flush=True))
     best = res["best"]
