@@ -1,7 +1,13 @@
 """H-infinity synthesis on SLICOT's SB10AD (through slycot), with a bracketed gamma search.
 
-Why not ``control.hinfsyn``: it asks SB10AD to bisect down from gamma = 1e100, which takes minutes on
-the course's badly scaled plants and never returns when D12 is rank deficient. Here
+Why not ``control.hinfsyn``: it asks SB10AD to bisect down from gamma = 1e100 and returns the
+controller *at* the optimum it finds. Timed the same way (warm, median of 5, one BLAS thread each;
+``benchmarks/bench_hinf.py``, ``docs/benchmarks.md``) it is not slow but 3-5 x slower than this
+module on the course's plants (1.5-4.9 s against 0.46-1.0 s, measured on a shared machine at load
+11), and what it returns is the problem: at the optimum I - gamma^-2 X Y is nearly
+singular, its controllers have poles at 1e9-1e11 rad/s, and their closed loops, measured by the
+frequency sweep, are unstable on two of the four course plants and exceed the reported gamma 16-fold on
+a third. Here
 
 1. the plant is checked first (partition, (A, B2) stabilizable, (C2, A) detectable, D12 full column
    rank, D21 full row rank) and any failure is one clear line (:class:`HinfError`);
