@@ -109,3 +109,12 @@ def test_bad_rig_file_is_one_line_exit_2(tmp_path, capsys):
     assert cli.main(["facts", "--rig", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "bad.toml" in err and "m1" in err
+
+
+def test_report_files_are_strict_json_with_null_reasons(tmp_path):
+    from pendcon_course.report import _dump
+    path = tmp_path / "summary.json"
+    _dump(str(path), {"controllers": {"h2_bar": {"sect5": {"rho": float("inf"), "ok": np.float64(1.5)}}}})
+    doc = _strict_loads(path.read_text())
+    assert doc["controllers"]["h2_bar"]["sect5"] == {"rho": None, "ok": 1.5}
+    assert list(doc["null_reasons"]) == ["controllers.h2_bar.sect5.rho"]
