@@ -7,9 +7,12 @@ CONTRACT describes. The plant part is here; the other parts are contributed, in 
 2. :mod:`pendcon_course.designs.report_part` (pole placement, LQ, H2 and their Sect. III figures),
 3. :mod:`pendcon_course.robust.report_part` (H-infinity, mu, Fig. 4.2-4.5),
 4. :mod:`pendcon_course.oscillatory.report_part` (the Sect. V bar designs and the notch W_d, Fig. 5.1-5.3),
+5. :mod:`pendcon_course.facts.report_part` (``summary["facts"]``: every claim of the paper, as ``facts``),
 
 each a ``contribute(ctx: ReportContext) -> None``. Every controller's closed-loop facts come from the
-one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable.
+one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable. Every JSON
+file is strict JSON (:func:`strict_json`): a number that is not finite (a spring run that fell has no
+rho) is written as null, and its path and reason go to the file's top-level ``"null_reasons"``.
 """
 from __future__ import annotations
 
@@ -31,7 +34,8 @@ __all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_jso
 PARTS = ("pendcon_course.identification.report_part",
          "pendcon_course.designs.report_part",
          "pendcon_course.robust.report_part",
-         "pendcon_course.oscillatory.report_part")
+         "pendcon_course.oscillatory.report_part",
+         "pendcon_course.facts.report_part")
 
 
 @dataclass

@@ -118,3 +118,12 @@ def test_report_files_are_strict_json_with_null_reasons(tmp_path):
     doc = _strict_loads(path.read_text())
     assert doc["controllers"]["h2_bar"]["sect5"] == {"rho": None, "ok": 1.5}
     assert list(doc["null_reasons"]) == ["controllers.h2_bar.sect5.rho"]
+
+
+def test_report_part_adds_the_facts_object():
+    from pendcon_course.facts.report_part import contribute
+    from pendcon_course.report import ReportContext
+    ctx = ReportContext("unused")
+    contribute(ctx, ids=("II.1", "III.1"))
+    f = ctx.summary["facts"]
+    assert [x["id"] for x in f["facts"]] == ["II.1", "III.1"] and f["holds"] == 2 and isinstance(f["rig"], str)
