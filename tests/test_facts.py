@@ -13,7 +13,7 @@ from pendcon_course import cli
 from pendcon_course.extension import identified_resonance
 from pendcon_course.facts import CLAIMS, check_all
 from pendcon_course.facts.context import drift
-from pendcon_course.parameters import NOMINAL, STRONG_MOTOR
+from pendcon_course.parameters import STRONG_MOTOR
 from pendcon_course.report import strict_json
 
 COURSE = {"II.1": True, "II.2": False, "II.3": True, "III.1": True, "III.2": True, "III.3": True,

@@ -17,8 +17,6 @@ Examples
 """
 from __future__ import annotations
 
-import time
-
 from ..parameters import PlantParameters
 from . import sect2, sect3, sect4, sect5  # noqa: F401 - they register the claims
 from .context import COURSE_TUNING, FactsContext, Tuning
@@ -91,10 +89,3 @@ def facts_text(facts: list[Fact], rig: str) -> str:
         if nums:
             lines.append(f"{'':13s}{nums}")
     return "\n".join(lines)
-
-
-def timed_check_all(params: PlantParameters, tuning: Tuning = COURSE_TUNING):
-    """(facts, seconds) of :func:`check_all`."""
-    t0 = time.perf_counter()
-    f = check_all(params, tuning)
-    return f, time.perf_counter() - t0

@@ -20,7 +20,7 @@ from ..designs.h2 import H2_DEFAULTS, h2
 from ..designs.lq import LQ_DEFAULTS, lq
 from ..designs.motor_strength import torque_equivalent_r
 from ..designs.pole_placement import pole_placement
-from ..evaluation import (SETTLE_BAND, T_FINAL, closed_loop_poles, disturbance_response,
+from ..evaluation import (T_FINAL, closed_loop_poles, disturbance_response,
                           evaluation_plants, settling_time, ti_rolloff)
 from ..extension import identified_resonance
 from ..oscillatory.designs import BAR_WEIGHTS, NOTCH_DEFAULTS, NOTCH_WEIGHTS, hinf_bar, hinf_notch
