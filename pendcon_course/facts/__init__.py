@@ -69,14 +69,20 @@ def summary_counts(facts: list[Fact]) -> dict:
             "failing": [f.id for f in facts if not f.holds]}
 
 
-def _short_numbers(numbers: dict, limit: int = 110) -> str:
-    parts = []
+def _scalars(numbers: dict, prefix: str = "", depth: int = 1):
     for k, v in numbers.items():
+        if k == "why_null":
+            continue
         if isinstance(v, float):
-            parts.append(f"{k}={v:.3g}")
+            yield f"{prefix}{k}={v:.3g}"
         elif isinstance(v, (bool, int, str)) or v is None:
-            parts.append(f"{k}={v}")
-    s = ", ".join(parts)
+            yield f"{prefix}{k}={v}"
+        elif isinstance(v, dict) and depth > 0:
+            yield from _scalars(v, f"{prefix}{k}.", depth - 1)
+
+
+def _short_numbers(numbers: dict, limit: int = 160) -> str:
+    s = ", ".join(_scalars(numbers))
     return s if len(s) <= limit else s[: limit - 3] + "..."
 
 
