@@ -31,7 +31,14 @@ from ..robust.design import MU_WEIGHTS, hinf_design, mu_design, robustness
 from ..robust.genplant import design_plant
 from ..robust.weights import DEFAULT_WEIGHTS, HinfWeights
 
-__all__ = ["Tuning", "COURSE_TUNING", "FactsContext", "run_metrics"]
+__all__ = ["Tuning", "COURSE_TUNING", "FactsContext", "run_metrics", "drift", "course_parameters"]
+
+
+def course_parameters() -> PlantParameters:
+    """The course's built-in parameter set (``parameters.COURSE`` where rig profiles exist, whose
+    ``NOMINAL`` is the *active* rig; else ``NOMINAL``): the reference of the torque-equivalent r."""
+    from .. import parameters
+    return getattr(parameters, "COURSE", parameters.NOMINAL)
 
 
 @dataclass(frozen=True)
@@ -153,8 +160,8 @@ class FactsContext:
         return self.memo(("pp", lam, gamma), lambda: pole_placement(lam, gamma, params=self.params))
 
     def r_equivalent(self, r_base: float) -> float:
-        """``r_base`` (nominal-motor terms) made torque-equivalent on this rig's motor."""
-        return torque_equivalent_r(r_base, self.params)
+        """``r_base`` (course-motor terms) made torque-equivalent on this rig's motor."""
+        return torque_equivalent_r(r_base, self.params, reference=course_parameters())
 
     def lq(self, r_base: float = LQ_DEFAULTS["r"], gamma: float = LQ_DEFAULTS["gamma"]):
         return self.memo(("lq", r_base, gamma),

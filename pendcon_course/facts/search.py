@@ -39,7 +39,7 @@ import numpy as np
 
 from ..parameters import NOMINAL, SHORT_LINK_CANDIDATE, STRONG_MOTOR, PlantParameters
 from . import check_all, facts_json, summary_counts
-from .context import COURSE_TUNING, FactsContext, Tuning
+from .context import COURSE_TUNING, FactsContext, Tuning, course_parameters
 from .registry import CLAIMS
 
 __all__ = ["draw_rig", "draw_sect4", "draw_sect5", "retune", "search", "write_profile", "main",
@@ -47,7 +47,7 @@ __all__ = ["draw_rig", "draw_sect4", "draw_sect5", "retune", "search", "write_pr
 
 MECHANICS = ("m1", "l1", "J1S", "L", "m2", "l2", "J2S")
 """The mechanical parameters drawn in stage 1 (besides c_a and r_phi_c)."""
-STARTS = {"course": NOMINAL, "strong_motor": STRONG_MOTOR, "short_link": SHORT_LINK_CANDIDATE}
+STARTS = {"course": course_parameters(), "strong_motor": STRONG_MOTOR, "short_link": SHORT_LINK_CANDIDATE}
 """The bundled parameter sets the search starts from."""
 UNTUNED = tuple(c.id for c in CLAIMS if c.id.startswith(("II.", "III.")))
 SECT4 = tuple(c.id for c in CLAIMS if c.id.startswith("IV."))
@@ -201,9 +201,11 @@ def tradeoff_sect4(params: PlantParameters = NOMINAL, log=None) -> dict:
 
 
 def write_profile(path: str, params: PlantParameters, name: str, notes: str | None = None,
-                  reference: PlantParameters = NOMINAL) -> None:
+                  reference: PlantParameters | None = None) -> None:
     """Write a rig profile (``pendcon-rig = 1``, name, input, [parameters]) holding every parameter of
-    ``params`` that differs from ``reference`` (missing ones keep the course's)."""
+    ``params`` that differs from ``reference`` (default: the course's built-in set, which is what a
+    profile's missing parameters keep)."""
+    reference = course_parameters() if reference is None else reference
     lines = ["pendcon-rig = 1", f"name = {json.dumps(name)}", 'input = "voltage"']
     if notes:
         lines += [f"# {ln}" for ln in notes.splitlines()]
@@ -243,7 +245,7 @@ def main(argv=None) -> int:
                 return 2
             starts[name] = params
     if a.tradeoff:
-        params = next(iter(starts.values())) if starts else NOMINAL
+        params = next(iter(starts.values())) if starts else course_parameters()
         rec = tradeoff_sect4(params, log=print)
         if a.json:
             from ..report import strict_json
