@@ -8,9 +8,12 @@ sha256 of its file under ``"rig"``). The plant part is here; the other parts are
 2. :mod:`pendcon_course.designs.report_part` (pole placement, LQ, H2 and their Sect. III figures),
 3. :mod:`pendcon_course.robust.report_part` (H-infinity, mu, Fig. 4.2-4.5),
 4. :mod:`pendcon_course.oscillatory.report_part` (the Sect. V bar designs and the notch W_d, Fig. 5.1-5.3),
+5. :mod:`pendcon_course.facts.report_part` (``summary["facts"]``: every claim of the paper, as ``facts``),
 
 each a ``contribute(ctx: ReportContext) -> None``. Every controller's closed-loop facts come from the
-one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable.
+one evaluation :func:`pendcon_course.evaluation.controller_facts`, so they are comparable. Every JSON
+file is strict JSON (:func:`strict_json`): a number that is not finite (a spring run that fell has no
+rho) is written as null, and its path and reason go to the file's top-level ``"null_reasons"``.
 """
 from __future__ import annotations
 
@@ -27,12 +30,14 @@ from .mechanics import state_names
 from .parameters import NOMINAL
 from .rigs import active as active_rig
 
-__all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json"]
+__all__ = ["ReportContext", "run_report", "plant_json", "PARTS", "controller_json", "strict_json",
+           "NULL_REASONS"]
 
 PARTS = ("pendcon_course.identification.report_part",
          "pendcon_course.designs.report_part",
          "pendcon_course.robust.report_part",
-         "pendcon_course.oscillatory.report_part")
+         "pendcon_course.oscillatory.report_part",
+         "pendcon_course.facts.report_part")
 
 
 @dataclass
@@ -83,9 +88,45 @@ def controller_json(K, settings: dict) -> dict:
             "sign": "u = K y", "inputs": ["delta", "phi"], "output": "u", "settings": settings}
 
 
+NULL_REASONS = {
+    "rho": "A_spring / A_friction is undefined: the friction run fell or the spring run ended before the "
+           "lock-in window",
+    "friction_amplitude": "the run kicked by 0.02 rad fell, so there is no permanent friction oscillation",
+    "phi_spring_amplitude": "the deflection run ended before the lock-in window (0.5..3.5 s)",
+    "measured_frequency": "the deflection run ended before the lock-in window (0.5..3.5 s)",
+    "resonance_pole_real": "the loop has no pole above 1000 rad/s",
+    "gain_margin": "the loop has no phase crossover",
+    "phase_margin_deg": "the loop has no gain crossover",
+}
+"""Why a number of ``summary.json`` can be missing, by key (others get a generic reason)."""
+
+
+def strict_json(obj, path: str = "", reasons: dict | None = None):
+    """``(copy, reasons)``: ``obj`` with every non-finite float (NaN, +-Infinity, which strict JSON
+    parsers refuse) replaced by None; ``reasons`` maps each such value's path ("a.b[2]") to one line
+    saying why it is missing (:data:`NULL_REASONS`, else the value it had)."""
+    reasons = {} if reasons is None else reasons
+    if isinstance(obj, (np.floating, float)) and not np.isfinite(obj):
+        key = path.rsplit(".", 1)[-1].split("[", 1)[0]
+        reasons[path] = f"{NULL_REASONS.get(key, 'not a finite number')} (was {float(obj)!r})"
+        return None, reasons
+    if isinstance(obj, dict):
+        return {k: strict_json(v, f"{path}.{k}" if path else str(k), reasons)[0] for k, v in obj.items()}, reasons
+    if isinstance(obj, (list, tuple)):
+        return [strict_json(v, f"{path}[{i}]", reasons)[0] for i, v in enumerate(obj)], reasons
+    if isinstance(obj, np.ndarray):
+        return strict_json(obj.tolist(), path, reasons)
+    return obj, reasons
+
+
 def _dump(path, obj):
+    """Write ``obj`` as strict JSON (allow_nan=False): non-finite numbers become null, and their reasons
+    go to a top-level ``"null_reasons"`` {path: reason} when there are any."""
+    clean, reasons = strict_json(obj)
+    if reasons and isinstance(clean, dict):
+        clean["null_reasons"] = reasons
     with open(path, "w", encoding="utf-8") as fh:
-        json.dump(obj, fh, indent=1, default=_jsonable)
+        json.dump(clean, fh, indent=1, default=_jsonable, allow_nan=False)
         fh.write("\n")
 
 
