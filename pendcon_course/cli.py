@@ -73,8 +73,6 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Check every claim of the paper on the rig (default: the active rig), one "
                                    "by one: the claim, whether it holds, and the numbers that decide it. "
                                    "Designs at the course's documented defaults; about 15-25 s.")
-    f.add_argument("--rig", metavar="FILE", default=None,
-                   help="rig profile (TOML) to check instead of the active rig")
     f.add_argument("--json", action="store_true",
                    help='print exactly one JSON object: {"rig": name, "facts": [{"id", "claim", "holds", '
                         '"numbers", "definition"}, ...]}')
@@ -180,53 +178,13 @@ def _report(args) -> int:
     return 0
 
 
-def _rig_parameters(path):
-    """(name, PlantParameters) of the rig profile ``path``, or of the active rig when None."""
-    if os.path.isdir(os.path.join(os.path.dirname(__file__), "rigs")):   # the integrator's rig profiles
-        from . import rigs
-        prof = rigs.load(path) if path else rigs.active()
-        return prof.name, prof.parameters
-    from .parameters import NOMINAL
-    if path is None:
-        return "course", NOMINAL
-    return _read_profile(path)
-
-
-def _read_profile(path):
-    """Fallback reader of a CONTRACT rig profile (used only where :mod:`pendcon_course.rigs` is absent):
-    ``pendcon-rig = 1``, ``name``, ``input = "voltage"``, a ``[parameters]`` table of known names."""
-    import tomllib
-    from dataclasses import fields
-
-    from .parameters import NOMINAL
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DataError(f"{path}: not a TOML file ({exc})") from None
-    if doc.get("pendcon-rig") != 1:
-        raise DataError(f"{path}: missing 'pendcon-rig = 1' (not a rig profile)")
-    if doc.get("input", "voltage") != "voltage":
-        raise DataError(f"{path}: input {doc.get('input')!r}: facts needs a voltage-input rig here")
-    known = {f.name for f in fields(NOMINAL)}
-    pars = doc.get("parameters", {})
-    bad = sorted(set(pars) - known)
-    if bad:
-        raise DataError(f"{path}: unknown parameter {bad[0]!r}")
-    for k, v in pars.items():
-        if not isinstance(v, (int, float)) or isinstance(v, bool) or not (v == v and abs(v) != float("inf")) \
-                or v < 0:
-            raise DataError(f"{path}: parameter {k!r} = {v!r}: must be a finite number >= 0")
-    return str(doc.get("name", path)), NOMINAL.with_(**{k: float(v) for k, v in pars.items()})
-
-
 def _facts(args) -> int:
-    name, params = _rig_parameters(args.rig)
     import time
 
-    from . import facts
+    from . import facts, rigs
+
+    profile = rigs.active()  # --rig FILE (exported as $PENDCON_RIG by main), or the course's own rig
+    name, params = profile.name, profile.parameters
 
     t0 = time.perf_counter()
     table = facts.check_all(params)

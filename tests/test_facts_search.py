@@ -2,7 +2,7 @@
 rigs, and the profile it writes reads back to the same parameters."""
 import numpy as np
 
-from pendcon_course import cli
+from pendcon_course import rigs
 from pendcon_course.facts import COURSE_TUNING
 from pendcon_course.facts.search import draw_rig, draw_sect4, draw_sect5, plausible, write_profile
 from pendcon_course.parameters import NOMINAL, SHORT_LINK_CANDIDATE
@@ -34,6 +34,6 @@ def test_written_profile_reads_back(tmp_path):
     path = tmp_path / "cand.toml"
     write_profile(str(path), p, "candidate 11", notes="test")
     text = path.read_text()
-    assert text.startswith("pendcon-rig = 1\n") and 'input = "voltage"' in text and "[parameters]" in text
-    name, back = cli._rig_parameters(str(path))
-    assert name == "candidate 11" and back == p
+    assert text.startswith("# test\npendcon-rig = 1\n") and 'input = "voltage"' in text and "[parameters]" in text
+    prof = rigs.load(str(path))
+    assert prof.name == "candidate 11" and prof.parameters == p

@@ -35,10 +35,10 @@ __all__ = ["Tuning", "COURSE_TUNING", "FactsContext", "run_metrics", "drift", "c
 
 
 def course_parameters() -> PlantParameters:
-    """The course's built-in parameter set (``parameters.COURSE`` where rig profiles exist, whose
-    ``NOMINAL`` is the *active* rig; else ``NOMINAL``): the reference of the torque-equivalent r."""
+    """The course's built-in parameter set ``parameters.COURSE`` (``NOMINAL`` is the *active* rig): the
+    reference of the torque-equivalent r."""
     from .. import parameters
-    return getattr(parameters, "COURSE", parameters.NOMINAL)
+    return parameters.COURSE
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,6 @@ import json
 import math
 import sys
 import time
-from dataclasses import fields
 
 import numpy as np
 
@@ -200,22 +199,18 @@ def tradeoff_sect4(params: PlantParameters = NOMINAL, log=None) -> dict:
     return out
 
 
-def write_profile(path: str, params: PlantParameters, name: str, notes: str | None = None,
-                  reference: PlantParameters | None = None) -> None:
-    """Write a rig profile (``pendcon-rig = 1``, name, input, [parameters]) holding every parameter of
-    ``params`` that differs from ``reference`` (default: the course's built-in set, which is what a
-    profile's missing parameters keep)."""
-    reference = course_parameters() if reference is None else reference
-    lines = ["pendcon-rig = 1", f"name = {json.dumps(name)}", 'input = "voltage"']
-    if notes:
-        lines += [f"# {ln}" for ln in notes.splitlines()]
-    lines.append("[parameters]")
-    for f in fields(params):
-        v, r = getattr(params, f.name), getattr(reference, f.name)
-        if isinstance(v, (int, float)) and not isinstance(v, bool) and v != r:
-            lines.append(f"{f.name} = {float(v)!r:<14s} # [{f.metadata.get('unit', '-')}] course: {r!r}")
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write("\n".join(lines) + "\n")
+def write_profile(path: str, params: PlantParameters, name: str, notes: str | None = None) -> None:
+    """Write a rig profile holding every parameter of ``params`` that differs from the course's built-in
+    set (which is what a profile's missing parameters keep), ``notes`` as comment lines at the top."""
+    from .. import rigs
+
+    head = "".join(f"# {ln}\n" for ln in (notes or "").splitlines())
+    text = head + rigs.dumps(params, name, only_changed=True)
+    try:
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    except OSError as exc:
+        raise rigs.RigError(f"{path}: cannot write ({exc.strerror or exc})") from None
 
 
 def main(argv=None) -> int:
@@ -234,16 +229,16 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     starts = None
     if a.start:
-        from ..cli import _rig_parameters
+        from .. import rigs
         from ..dataio import DataError
         starts = {}
         for path in a.start:
             try:
-                name, params = _rig_parameters(path)
+                prof = rigs.load(path)
             except DataError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
-            starts[name] = params
+            starts[prof.name] = prof.parameters
     if a.tradeoff:
         params = next(iter(starts.values())) if starts else course_parameters()
         rec = tradeoff_sect4(params, log=print)
