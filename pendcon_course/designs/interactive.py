@@ -21,7 +21,6 @@ figure.
 from __future__ import annotations
 
 import html
-import io
 from functools import lru_cache
 
 import numpy as np
@@ -36,7 +35,9 @@ except ImportError:  # pragma: no cover - without it the callback is just slower
     def threadpool_limits(*_a, **_k):
         return nullcontext()
 
-from ..agg_figure import agg_figure
+from ..agg_figure import agg_figure, png_bytes, styled
+from ..figstyle import DPI
+from ..sliders import Busy, SliderSpec, make_slider, slider_row
 from ..actuator import chain_lti
 from ..mechanics import V_EPS
 from ..evaluation import (FALL_ANGLE, closed_loop_poles, evaluation_plants, loop_response,
@@ -51,8 +52,8 @@ __all__ = ["DesignExplorer", "KINDS", "PREVIEW_T_FINAL", "preview_response", "SL
 
 PREVIEW_T_FINAL = 4.0
 """Length [s] of the disturbance preview."""
-FIG_DPI = 72
-"""Resolution of the explorer's figure (a modest dpi keeps the redraw fast)."""
+FIG_DPI = DPI
+"""Resolution of the explorer's figure: the course style's (:mod:`pendcon_course.figstyle`)."""
 PREVIEW_H_MAX = 5e-4
 """Largest integration step [s] of the preview (the simulator makes it divide the sample time)."""
 PREVIEW_SAMPLE_TIME = 2e-3
@@ -66,13 +67,18 @@ KINDS = {
 """Design kind -> (design function, default slider values)."""
 
 SLIDERS = {
-    # name: (kind of slider, min, max, step or base exponent step, description)
-    "lam": ("lin", 0.2, 1.5, 0.02, "lambda"),
-    "gamma": ("lin", 0.01, 0.5, 0.01, "gamma"),
-    "r": ("log", -6, 1, 0.25, "r"),
-    "q_e": ("log", -2, 1, 0.1, "q_e"),
-    "sigma_w": ("log", -11, -3, 0.25, "sigma_w"),
+    "lam": SliderSpec(r"$\lambda$", "-", 0.2, 1.5, 0.02,
+                      "pole radii = lambda x (omega_1, omega_2): larger is faster and stiffer"),
+    "gamma": SliderSpec(r"$\gamma$", "-", 0.01, 0.5, 0.01,
+                        "differentiator lag T_0/T_D: small is a sharper derivative, more noise"),
+    "r": SliderSpec(r"$r$", "m²/V²", 1e-6, 10.0, 0.25,
+                    "weight of u² in the LQ cost: large is cheap, slow control", log=True),
+    "q_e": SliderSpec(r"$q_e$", "m/(rad s)", 1e-2, 10.0, 0.1,
+                      "weight of the integrator state: large removes the offset faster", log=True),
+    "sigma_w": SliderSpec(r"$\sigma_w$", "N²m²s", 1e-11, 1e-3, 0.25,
+                          "torque-noise density of the Kalman filter: large is fast, LQ-like", log=True),
 }
+"""Slider name -> :class:`pendcon_course.sliders.SliderSpec` (symbol, unit, range, one-line help)."""
 
 
 @lru_cache(maxsize=16)
@@ -144,8 +150,8 @@ class DesignExplorer:
         self.omega = np.unique(np.concatenate([np.logspace(-1, 4.5, 400),
                                                np.linspace(0.6 * w0, 1.5 * w0, 400)]))
         if fig is None:
-            fig = agg_figure((10.5, 3.4), FIG_DPI, 3, left=0.07, right=0.94, bottom=0.16, top=0.9,
-                             wspace=0.45)
+            fig = agg_figure((11.0, 3.8), FIG_DPI, 3, left=0.065, right=0.945, bottom=0.15, top=0.9,
+                             wspace=0.5)
         self.fig = fig
         self.ax_pz, self.ax_ny, self.ax_t = fig.axes[:3]
         self._setup_axes()
@@ -169,6 +175,10 @@ class DesignExplorer:
 
     # ----- drawing -----
     def _setup_axes(self):
+        with styled():
+            self._setup_axes_styled()
+
+    def _setup_axes_styled(self):
         a = self.ax_pz
         self.l_pn, = a.plot([], [], "o", mfc="none", color="C0", ms=5, label="nominal")
         self.l_pe, = a.plot([], [], "x", color="C3", ms=6, label="with IdHFDyn")
@@ -183,8 +193,8 @@ class DesignExplorer:
         a.set_ylim(_squash(-5000.0), _squash(5000.0))
         a.set_xlabel("Re s [1/s] (log-compressed)")
         a.set_ylabel("Im s [rad/s] (log-compressed)")
-        a.legend(fontsize=7, loc="upper left")
-        a.set_title("closed-loop poles", fontsize=9)
+        a.legend(loc="upper left")
+        a.set_title("closed-loop poles")
         n = self.ax_ny
         th = np.linspace(0, 2 * np.pi, 200)
         n.plot(-1 + np.cos(th), np.sin(th), ":", color="0.5", lw=0.8)
@@ -194,13 +204,13 @@ class DesignExplorer:
         n.set_xlim(-4, 2)
         n.set_ylim(-3, 3)
         n.set_aspect("equal", adjustable="box")
-        n.set_xlabel("Re L_i")
-        n.set_ylabel("Im L_i")
-        n.set_title("Nyquist (with IdHFDyn)", fontsize=9)
+        n.set_xlabel("Re $L_i$")
+        n.set_ylabel("Im $L_i$")
+        n.set_title("Nyquist of $L_i$ (with IdHFDyn)")
         t = self.ax_t
-        self.l_phi, = t.plot([], [], color="C0", lw=1.0, label="phi - pi [rad]")
+        self.l_phi, = t.plot([], [], color="C0", lw=1.0, label=r"$\varphi - \pi$ [rad]")
         self.ax_u = t.twinx()
-        self.l_u, = self.ax_u.plot([], [], color="C1", lw=0.6, label="u [V]")
+        self.l_u, = self.ax_u.plot([], [], color="C1", lw=0.6, label="$u$ [V]")
         t.set_xlim(0, self.t_final)
         t.set_ylim(-1.05, 1.05)
         self.ax_u.set_ylim(-25, 25)
@@ -209,11 +219,11 @@ class DesignExplorer:
         n.xaxis.set_major_locator(FixedLocator([-4, -2, 0, 2]))
         n.yaxis.set_major_locator(FixedLocator([-2, 0, 2]))
         t.set_xlabel("t [s]")
-        t.set_ylabel("phi - pi [rad]", color="C0")
-        self.ax_u.set_ylabel("u [V]", color="C1")
+        t.set_ylabel(r"$\varphi - \pi$ [rad]", color="C0")
+        self.ax_u.set_ylabel("$u$ [V]", color="C1")
         self.t_title = t.text(0.5, 1.02, "6 V disturbance", transform=t.transAxes, ha="center",
-                              va="bottom", fontsize=9)
-        self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=10, color="C3",
+                              va="bottom", fontsize=11)
+        self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=11, color="C3",
                                  bbox={"fc": "w", "ec": "C3"}, visible=False)
         self._animated = [self.l_pn, self.l_pe, self.l_ny, self.l_ny2, self.l_phi, self.l_u,
                           self.t_title, self.msg]
@@ -312,57 +322,49 @@ class DesignExplorer:
         canvas.blit(self.fig.bbox)
 
     def snapshot_png(self) -> bytes:
-        """The canvas as PNG bytes after :meth:`redraw` (fast: no re-render, light compression)."""
-        from PIL import Image
+        """The canvas as PNG bytes after :meth:`redraw` (the blit is the render; light compression)."""
         self.redraw()
-        buf = np.asarray(self.fig.canvas.buffer_rgba())
-        out = io.BytesIO()
-        Image.fromarray(buf[..., :3]).save(out, format="png", compress_level=1)
-        return out.getvalue()
+        return png_bytes(self.fig, render=not getattr(self.fig.canvas, "supports_blit", False))
 
     # ----- the widget -----
     def widget(self, output_figure: bool = True):
-        """An ipywidgets VBox: one slider per design parameter, the status line, the figure.
+        """An ipywidgets VBox: one slider per design parameter (symbol, unit, one-line help), the motor
+        switch, the status line and the figure.
 
-        ``output_figure=True``: the figure is shown in an ``Output`` widget as a PNG of the blitted
-        canvas (:meth:`snapshot_png`), so it works with the inline backend and is stored in the
-        executed notebook.
+        ``output_figure=True``: the figure is an ``ipywidgets.Image`` holding a PNG of the blitted
+        canvas (:meth:`snapshot_png`): one binary message per slider change, works with the inline
+        backend, and its last picture is saved with the notebook's widget state.
         ``False``: the figure's own canvas is redrawn (blitting; use with ``%matplotlib widget`` and
         show ``explorer.fig.canvas`` next to the box).
+        While a callback runs the status line says so.
         """
         import ipywidgets as w
-        from IPython.display import Image, display
-        sliders = {}
-        for name, value in self.values.items():
-            kind, lo, hi, step, desc = SLIDERS[name]
-            if kind == "lin":
-                s = w.FloatSlider(value=value, min=lo, max=hi, step=step, description=desc,
-                                  continuous_update=False, readout_format=".2f")
-            else:
-                s = w.FloatLogSlider(value=value, base=10, min=lo, max=hi, step=step, description=desc,
-                                     continuous_update=False, readout_format=".2e")
-            sliders[name] = s
+        sliders = {name: make_slider(SLIDERS[name], value) for name, value in self.values.items()}
         motor = w.ToggleButtons(options=list(MOTORS), value=self.motor, description="motor",
-                                tooltips=[f"c_a = {p.c_a:g} N m/A" for p in MOTORS.values()])
-        status = w.HTML()
-        out = w.Output()
+                                tooltips=[f"c_a = {p.c_a:g} N m/A" for p in MOTORS.values()],
+                                style={"description_width": "110px"})
+        status = w.HTML(layout=w.Layout(min_height="2.6em"))
+        image = w.Image(format="png")
 
         def redraw(change=None):
             vals = {k: s.value for k, s in sliders.items()}
-            text = self.update(motor=motor.value, **vals)
-            if not output_figure:
-                self.redraw()
-            color = "green" if text.startswith("STABLE") else "crimson"
+            with Busy(status, "redesigning and simulating the 6 V disturbance"):
+                text = self.update(motor=motor.value, **vals)
+                if output_figure:
+                    png = self.snapshot_png()
+                else:
+                    self.redraw()
+            # green only when the loop is stable AND the pendulum survives the 6 V run (as the panel title)
+            ok = text.startswith("STABLE") and self.last is not None and not self.last["run"].aborted
+            color = "green" if ok else "crimson"
             status.value = f"<b style='color:{color}'>{html.escape(text)}</b>"
             if output_figure:
-                png = self.snapshot_png()
-                with out:
-                    out.clear_output(wait=True)
-                    display(Image(data=png, format="png"))
+                image.value = png
 
         for s in (*sliders.values(), motor):
             s.observe(redraw, names="value")
         redraw()
-        box = w.VBox([w.HBox(list(sliders.values())), motor, status, out])
-        box.sliders, box.motor, box.status, box.redraw = sliders, motor, status, redraw
+        rows = [slider_row(sliders[k], SLIDERS[k]) for k in sliders]
+        box = w.VBox([*rows, motor, status] + ([image] if output_figure else []))
+        box.sliders, box.motor, box.status, box.redraw, box.image = sliders, motor, status, redraw, image
         return box

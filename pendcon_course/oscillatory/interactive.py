@@ -12,12 +12,14 @@ never a traceback; the explorer keeps working for the next values.
 """
 from __future__ import annotations
 
-import io
+import html
 
 import numpy as np
 from scipy.linalg import expm
 
-from ..agg_figure import agg_figure
+from ..agg_figure import Blitter, agg_figure, styled
+from ..figstyle import DPI
+from ..sliders import Busy, SliderSpec, make_slider, slider_row
 from ..evaluation import closed_loop_matrix, closed_loop_poles
 from ..parameters import NOMINAL
 from .criteria import MODERATE_SHIFT, SMALL_DAMPING, mode_shape_ratio, pendulum_pole_shift, spring_mode
@@ -27,11 +29,17 @@ from .plants import spring_frequency, spring_plant
 
 __all__ = ["NotchExplorer", "SLIDERS", "linear_deflection", "FIG_DPI"]
 
-FIG_DPI = 72
-"""Resolution of the explorer's figure."""
-SLIDERS = {"w_s": (8.0, 18.0, 0.1, "w_s [rad/s]"), "d_N": (0.05, 0.9, 0.05, "d_N [-]"),
-           "w_d": (10.0, 1000.0, 10.0, "w_d [V]")}
-"""Slider ranges: name -> (min, max, step, label)."""
+FIG_DPI = DPI
+"""Resolution of the explorer's figure: the course style's (:mod:`pendcon_course.figstyle`)."""
+SLIDERS = {
+    "w_s": SliderSpec(r"$\omega_s$", "rad/s", 8.0, 18.0, 0.1,
+                      "centre of the notch in W_d: where the spring is weighted heavily"),
+    "d_N": SliderSpec(r"$d_N$", "-", 0.05, 0.9, 0.05,
+                      "damping of the notch: small is a narrow, deep notch"),
+    "w_d": SliderSpec(r"$w_d$", "V", 10.0, 1000.0, 10.0,
+                      "height of W_d at the notch: large rejects the spring harder", fmt=".0f"),
+}
+"""Slider name -> :class:`pendcon_course.sliders.SliderSpec` (symbol, unit, range, one-line help)."""
 _OMEGA = np.logspace(-1, 4, 300)
 
 
@@ -70,8 +78,8 @@ class NotchExplorer:
         self.values = dict(NOTCH_DEFAULTS)
         self._ref = gso_ti(hinf_bar().K, _OMEGA)
         if fig is None:
-            fig = agg_figure((10.5, 3.3), FIG_DPI, 3, left=0.07, right=0.97, bottom=0.17, top=0.88,
-                             wspace=0.35)
+            fig = agg_figure((11.0, 3.8), FIG_DPI, 3, left=0.06, right=0.985, bottom=0.15, top=0.9,
+                             wspace=0.32)
         self.fig = fig
         self.ax_f, self.ax_p, self.ax_t = fig.axes[:3]
         self._setup()
@@ -79,18 +87,22 @@ class NotchExplorer:
         self.last = None
 
     def _setup(self):
+        with styled():
+            self._setup_styled()
+
+    def _setup_styled(self):
         a = self.ax_f
         ws = spring_frequency()
-        a.loglog(_OMEGA, self._ref[0], color="0.6", ls="--", lw=0.8, label="G S_o, const W_d")
-        a.loglog(_OMEGA, self._ref[1], color="0.6", ls=":", lw=0.8, label="T_i, const W_d")
-        self.l_g, = a.loglog([], [], color="C3", label="G S_o [rad/V]")
-        self.l_t, = a.loglog([], [], color="C0", label="T_i [-]")
+        a.loglog(_OMEGA, self._ref[0], color="0.6", ls="--", lw=0.8, label="$G S_o$, const $W_d$")
+        a.loglog(_OMEGA, self._ref[1], color="0.6", ls=":", lw=0.8, label="$T_i$, const $W_d$")
+        self.l_g, = a.loglog([], [], color="C3", label="$G S_o$ [rad/V]")
+        self.l_t, = a.loglog([], [], color="C0", label="$T_i$ [-]")
         a.axvline(ws, color="0.7", lw=0.8)
         a.set_xlim(_OMEGA[0], _OMEGA[-1])
         a.set_ylim(1e-4, 20)
-        a.set_xlabel("omega [rad/s]")
-        a.legend(fontsize=6, loc="lower left")
-        a.set_title("notch design vs constant W_d", fontsize=9)
+        a.set_xlabel(r"$\omega$ [rad/s]")
+        a.legend(loc="lower left", fontsize=8.5)
+        a.set_title("notch design vs constant $W_d$")
         p = self.ax_p
         p.axvline(0, color="k", lw=0.6)
         p.axhline(ws, color="0.7", lw=0.8, ls=":")
@@ -100,17 +112,20 @@ class NotchExplorer:
         p.set_ylim(0, 25)
         p.set_xlabel("Re s [1/s]")
         p.set_ylabel("Im s [rad/s]")
-        p.legend(fontsize=6, loc="upper left")
-        p.set_title("poles near the spring frequency", fontsize=9)
+        p.legend(loc="upper left", fontsize=8.5)
+        p.set_title("poles near the spring frequency")
         t = self.ax_t
         self.l_phi, = t.plot([], [], color="C0", lw=0.8)
         t.set_xlim(0, 8)
         t.set_ylim(-0.05, 0.05)
         t.set_xlabel("t [s]")
-        t.set_ylabel("phi - pi [rad]")
-        self.t_title = t.set_title("linear loop, spring released from z_max", fontsize=9)
-        self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=10, color="C3",
+        t.set_ylabel(r"$\varphi - \pi$ [rad]")
+        self.t_title = t.set_title("linear loop, spring released from $z_{max}$")
+        self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=11, color="C3",
                                  bbox={"fc": "w", "ec": "C3"}, visible=False)
+        # fixed limits: only the curves, the poles, the panel title and the message are redrawn
+        self.blit = Blitter(self.fig, [self.l_g, self.l_t, self.l_pp, self.l_ps, self.l_phi, self.t_title,
+                                       self.msg])
 
     def compute(self, **values) -> dict:
         """Synthesise and evaluate for ``values`` (merged into the current ones); raises on failure."""
@@ -166,32 +181,29 @@ class NotchExplorer:
         return self.status
 
     def snapshot_png(self) -> bytes:
-        """The figure as PNG bytes (one render of the Agg canvas, light compression)."""
-        from PIL import Image
-        self.fig.canvas.draw()
-        buf = np.asarray(self.fig.canvas.buffer_rgba())
-        out = io.BytesIO()
-        Image.fromarray(buf[..., :3]).save(out, format="png", compress_level=1)
-        return out.getvalue()
+        """The figure as PNG bytes: the changing artists over the kept background, light compression."""
+        return self.blit.png()
 
     def widget(self):
-        """An ipywidgets VBox: three sliders, the status line and the figure (as a PNG)."""
+        """An ipywidgets VBox: three sliders (symbol, unit, one-line help), the status line and the
+        figure (an ``ipywidgets.Image`` holding a PNG: one binary message per change, saved with the
+        notebook's widget state). The status line says when a synthesis is running."""
         import ipywidgets as w
-        from IPython.display import Image, display
-        sliders = {k: w.FloatSlider(value=self.values[k], min=lo, max=hi, step=st, description=lab,
-                                    continuous_update=False, readout_format=".2f")
-                   for k, (lo, hi, st, lab) in SLIDERS.items()}
-        status = w.HTML()
-        out = w.Output()
+        sliders = {k: make_slider(spec, self.values[k]) for k, spec in SLIDERS.items()}
+        status = w.HTML(layout=w.Layout(min_height="2.6em"))
+        image = w.Image(format="png")
 
         def redraw(change=None):
-            text = self.update(**{k: s.value for k, s in sliders.items()})
-            status.value = f"<b>{text}</b>"
-            with out:
-                out.clear_output(wait=True)
-                display(Image(self.snapshot_png()))
+            with Busy(status, "synthesising the notch H-infinity controller"):
+                text = self.update(**{k: s.value for k, s in sliders.items()})
+                png = self.snapshot_png()
+            color = "crimson" if text.startswith(("UNSTABLE", "DESIGN FAILED")) else "black"
+            status.value = f"<b style='color:{color}'>{html.escape(text)}</b>"
+            image.value = png
 
         for s in sliders.values():
             s.observe(redraw, names="value")
         redraw()
-        return w.VBox([*sliders.values(), status, out])
+        box = w.VBox([*(slider_row(sliders[k], SLIDERS[k]) for k in sliders), status, image])
+        box.sliders, box.status, box.redraw, box.image = sliders, status, redraw, image
+        return box

@@ -7,18 +7,22 @@ invalid weights give a view with ``ok = False`` and a one-line ``message``: the 
 """
 from __future__ import annotations
 
+import html
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..agg_figure import Blitter, agg_figure, fit_limits, styled
+from ..sliders import Busy, SliderSpec, make_slider, slider_row
 from .analysis import design_mechanics, gso_ti
 from .design import hinf_design, mu_design, robustness
 from .hinf import HinfError
 from .weights import DEFAULT_WEIGHTS, HinfWeights
 
 __all__ = ["HinfView", "hinf_update", "draw_hinf", "hinf_widget", "MuView", "mu_run",
-           "mu_analysis_update", "draw_mu", "mu_widget", "WEIGHT_SLIDERS"]
+           "mu_analysis_update", "draw_mu", "mu_widget", "WEIGHT_SLIDERS", "WEIGHT_SPECS",
+           "HinfFigure", "MuFigure"]
 
 OMEGA = np.logspace(-1, 4.5, 300)
 """Frequencies of the interactive Bode plots [rad/s]."""
@@ -115,38 +119,148 @@ def draw_hinf(view: HinfView, fig=None):
     return fig
 
 
-def _log_slider(name, lo, hi, value):
+WEIGHT_SPECS = {
+    "k1": SliderSpec("$k_1$", "-", *WEIGHT_SLIDERS["k1"], 0.05,
+                     "level of 1/w1 at 0 and infinity: the allowed |S_o| outside the band", log=True),
+    "w_N1": SliderSpec(r"$\omega_{N1}$", "rad/s", *WEIGHT_SLIDERS["w_N1"], 0.05,
+                       "first pole of 1/w1: tiny acts as the integrator for the 6 V step", log=True),
+    "w_N2": SliderSpec(r"$\omega_{N2}$", "rad/s", *WEIGHT_SLIDERS["w_N2"], 0.05,
+                       "second pole of 1/w1: upper end of the band where |S_o| is pressed down", log=True),
+    "w_Z1": SliderSpec(r"$\omega_{Z1}$", "rad/s", *WEIGHT_SLIDERS["w_Z1"], 0.05,
+                       "first zero of 1/w1: how deep |S_o| must go inside the band", log=True),
+    "k2": SliderSpec("$k_2$", "V/rad", *WEIGHT_SLIDERS["k2"], 0.05,
+                     "level of 1/W2 at low frequency: the allowed controller gain |K S_o|", log=True),
+    "w_N": SliderSpec(r"$\omega_N$", "rad/s", *WEIGHT_SLIDERS["w_N"], 0.05,
+                      "corner of 1/W2: where the controller must roll off (keeps 2600 rad/s out)",
+                      log=True),
+    "W_d": SliderSpec("$W_d$", "V", *WEIGHT_SLIDERS["W_d"], 0.05,
+                      "weight of the input disturbance d1: large makes rejecting it count more",
+                      log=True),
+}
+"""Slider name -> :class:`pendcon_course.sliders.SliderSpec` of the H-infinity weights (Fig. 4.1)."""
+TA_SPEC = SliderSpec("$T_A$", "s", 0.0, 0.01, 0.0005,
+                     "time constant of the all-pass before the amplifier (0: none)", fmt=".4f")
+"""The all-pass slider of the H-infinity explorer (linear, 0 allowed)."""
+TA_MU_SPEC = SliderSpec("$T_A$", "s", 10 ** -3.3, 10 ** -1.7, 0.05,
+                        "all-pass time constant: sets the uncertainty weight W_Delta", log=True)
+"""The all-pass slider of the mu explorer (log: W_Delta scales with it)."""
+
+
+class HinfFigure:
+    """The H-infinity explorer's figure: |G S_o|, |T_i| (top), phi and u (bottom) on one Agg canvas
+    whose axes are made once; a slider change only replaces the curves and redraws them over the
+    kept background (:class:`~pendcon_course.agg_figure.Blitter`); the axes' limits only widen, when
+    a curve leaves them. The first view's curves stay as a grey reference."""
+
+    def __init__(self, reference: HinfView | None = None):
+        with styled():
+            self.fig = agg_figure((11.0, 5.6), None, 2, 2, left=0.075, right=0.985, bottom=0.09,
+                                  top=0.9, wspace=0.22, hspace=0.42)
+            ax = np.asarray(self.fig.axes).reshape(2, 2)
+            self.ax = ax
+            self.l_gso, = ax[0, 0].loglog([], [], color="C0", label="current")
+            self.l_ti, = ax[0, 1].loglog([], [], color="C0", label="current")
+            self.l_phi, = ax[1, 0].plot([], [], color="C0")
+            self.l_u, = ax[1, 1].plot([], [], color="C1")
+            self.ref = [a.plot([], [], color="0.6", ls="--", lw=1.0, label="default weights")[0]
+                        for a in ax.ravel()]
+            ax[0, 0].set_title("$|G S_o|$ [rad/V]")
+            ax[0, 1].set_title("$|T_i|$ [-]")
+            for a in ax[0]:
+                a.set_xlabel(r"$\omega$ [rad/s]")
+                a.grid(True, which="both", alpha=0.3)
+                a.set_xlim(OMEGA[0], OMEGA[-1])
+                a.legend(loc="lower left")
+            ax[1, 0].set_ylabel(r"$\varphi - \pi$ [rad]")
+            ax[1, 1].set_ylabel("$u$ [V]")
+            for a in ax[1]:
+                a.set_xlabel("t [s]")
+                a.grid(alpha=0.3)
+            self.title = self.fig.suptitle("", fontsize=11)
+            self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=11, color="C3",
+                                     bbox={"fc": "w", "ec": "C3"}, visible=False, wrap=True)
+        ax[0, 0].set_ylim(1e-4, 1.0)
+        ax[0, 1].set_ylim(1e-4, 10.0)
+        ax[1, 0].set_ylim(-0.2, 0.2)
+        ax[1, 1].set_ylim(-12.0, 12.0)
+        if reference is not None and reference.ok:
+            for line, (x, y) in zip(self.ref, ((reference.omega, reference.gso),
+                                               (reference.omega, reference.ti),
+                                               (reference.t, reference.phi), (reference.t, reference.u))):
+                line.set_data(x, y)
+            for a in ax[1]:
+                a.set_xlim(0.0, float(reference.t[-1]))
+            self._fit(reference)
+        self.blit = Blitter(self.fig, [self.l_gso, self.l_ti, self.l_phi, self.l_u, self.title, self.msg])
+
+    def _fit(self, view) -> bool:
+        """Widen the y limits to ``view``'s curves; True if any changed."""
+        changed = False
+        for a, y, log in ((self.ax[0, 0], view.gso, True), (self.ax[0, 1], view.ti, True),
+                          (self.ax[1, 0], view.phi, False), (self.ax[1, 1], view.u, False)):
+            y = np.asarray(y, float)
+            y = y[np.isfinite(y) & ((y > 0) if log else True)]
+            if y.size:
+                changed |= fit_limits(a, float(y.min()), float(y.max()), log)
+        return changed
+
+    def show(self, view: HinfView) -> None:
+        """Put ``view``'s curves (or its message) on the figure."""
+        lines = (self.l_gso, self.l_ti, self.l_phi, self.l_u)
+        if not view.ok:
+            for line in lines:
+                line.set_data([], [])
+            self.msg.set_text(view.message)
+            self.msg.set_visible(True)
+            self.title.set_text("no controller")
+            return
+        self.msg.set_visible(False)
+        for line, (x, y) in zip(lines, ((view.omega, view.gso), (view.omega, view.ti),
+                                        (view.t, view.phi), (view.t, view.u))):
+            line.set_data(x, y)
+        if self._fit(view):
+            self.blit.invalidate()
+        self.title.set_text(view.message)
+        self.title.set_color("C3" if not view.survives else "k")
+
+    def png(self) -> bytes:
+        """The figure as PNG bytes (the curves over the kept background)."""
+        return self.blit.png()
+
+
+def _weight_box(sliders: dict, specs: dict, extra=()):
     import ipywidgets as w
-    return w.FloatLogSlider(value=value, base=10, min=np.log10(lo), max=np.log10(hi), step=0.05,
-                            description=name, continuous_update=False)
+    return w.VBox([slider_row(s, specs[k]) for k, s in sliders.items()] + list(extra))
 
 
 def hinf_widget():
-    """Sliders for k1, w_N1, w_N2, w_Z1, k2, w_N, W_d and T_A; each change re-synthesises and
-    redraws (an Output widget holds the figure)."""
+    """Sliders for k1, w_N1, w_N2, w_Z1, k2, w_N, W_d and T_A (symbols, units, one line each); each
+    change re-synthesises and redraws the curves on one persistent figure, shown as an
+    ``ipywidgets.Image`` (one PNG per change: no figure rebuilt, no second render, no Output-widget
+    round trip); the status line says when a synthesis is running."""
     import ipywidgets as w
-    import matplotlib.pyplot as plt
-    from IPython.display import display
-    sliders = {k: _log_slider(k, lo, hi, getattr(DEFAULT_WEIGHTS, k))
-               for k, (lo, hi) in WEIGHT_SLIDERS.items()}
-    ta = w.FloatSlider(value=0.0, min=0.0, max=0.01, step=0.0005, readout_format=".4f",
-                       description="T_A [s]", continuous_update=False)
-    out, status = w.Output(), w.Label()
+    sliders = {k: make_slider(spec, getattr(DEFAULT_WEIGHTS, k)) for k, spec in WEIGHT_SPECS.items()}
+    ta = make_slider(TA_SPEC, 0.0)
+    status = w.HTML(layout=w.Layout(min_height="1.6em"))
+    image = w.Image(format="png")
+    plot = HinfFigure(reference=hinf_update())
 
     def redraw(_=None):
-        view = hinf_update(T_A=ta.value, **{k: s.value for k, s in sliders.items()})
-        status.value = f"{view.message}   ({view.seconds:.2f} s)"
-        with out:
-            out.clear_output(wait=True)
-            fig = draw_hinf(view)
-            display(fig)
-            plt.close(fig)
+        with Busy(status, "synthesising the H-infinity controller"):
+            view = hinf_update(T_A=ta.value, **{k: s.value for k, s in sliders.items()})
+            plot.show(view)
+            png = plot.png()
+        color = "crimson" if not (view.ok and view.survives) else "black"
+        status.value = (f"<b style='color:{color}'>{html.escape(view.message)}</b> "
+                        f"<span style='color:#666'>(synthesis and simulation {view.seconds:.2f} s)</span>")
+        image.value = png
 
     for s in list(sliders.values()) + [ta]:
         s.observe(redraw, names="value")
     redraw()
-    return w.VBox([w.HBox([w.VBox(list(sliders.values())[:4]), w.VBox(list(sliders.values())[4:] + [ta])]),
-                   status, out])
+    box = w.VBox([_weight_box(sliders, WEIGHT_SPECS, [slider_row(ta, TA_SPEC)]), status, image])
+    box.sliders, box.ta, box.status, box.redraw, box.image, box.plot = sliders, ta, status, redraw, image, plot
+    return box
 
 
 @dataclass
@@ -239,38 +353,132 @@ def draw_mu(view: MuView, fig=None):
     return fig
 
 
+class MuFigure:
+    """The mu explorer's figure: RS, RP (NP dotted) and the all-pass disturbance runs on one Agg canvas
+    made once; a slider change replaces the curves (one line set per controller) and redraws them over
+    the kept background (:class:`~pendcon_course.agg_figure.Blitter`); limits only widen."""
+
+    def __init__(self):
+        with styled():
+            self.fig = agg_figure((11.0, 3.9), None, 3, left=0.055, right=0.985, bottom=0.15, top=0.88,
+                                  wspace=0.34)
+            ax = self.fig.axes
+            self.ax = ax
+            ax[0].set_title("robust stability ($\\mu$)")
+            ax[1].set_title("robust performance (NP dotted)")
+            ax[2].set_ylabel(r"$\varphi - \pi$ [rad]")
+            ax[2].set_xlabel("t [s]")
+            ax[2].set_ylim(-1, 1)
+            for a in ax[:2]:
+                a.set_xscale("log")
+                a.axhline(1.0, color="k", lw=0.8)
+                a.set_xlabel(r"$\omega$ [rad/s]")
+                a.grid(True, which="both", alpha=0.3)
+            ax[2].grid(alpha=0.3)
+            self.t_title = ax[2].set_title("")
+            self.msg = self.fig.text(0.5, 0.5, "", ha="center", va="center", fontsize=11, color="C3",
+                                     bbox={"fc": "w", "ec": "C3"}, visible=False)
+            for a in ax[:2]:
+                a.set_xlim(1e-2, 1e5)
+                a.set_ylim(0.0, 1.6)
+            ax[2].set_xlim(0.0, 2.0)
+        self.lines = {}
+        self.blit = Blitter(self.fig, [self.t_title, self.msg])
+
+    def _lines(self, label, i):
+        if label not in self.lines:
+            c = f"C{i}"
+            a = self.ax
+            with styled():
+                self.lines[label] = (a[0].plot([], [], c, label=label)[0],
+                                     a[1].plot([], [], c, label=label)[0],
+                                     a[1].plot([], [], c + ":")[0],
+                                     a[2].plot([], [], c, label=label)[0])
+                for ax in a:
+                    ax.legend(loc="upper left", fontsize=8.5)
+            for line in self.lines[label]:
+                self.blit.add(line)
+            self.blit.invalidate()       # the legends changed
+        return self.lines[label]
+
+    def show(self, view: MuView) -> None:
+        """Put ``view``'s curves (or its message) on the figure."""
+        for ls in self.lines.values():
+            for line in ls:
+                line.set_data([], [])
+        if not view.ok:
+            self.msg.set_text(view.message)
+            self.msg.set_visible(True)
+            return
+        self.msg.set_visible(False)
+        for i, (label, rb) in enumerate(view.curves.items()):
+            rs, rp, np_, run = self._lines(label, i)
+            rs.set_data(rb["omega"], rb["RS"]["mu"])
+            rp.set_data(rb["omega"], rb["RP"]["mu"])
+            np_.set_data(rb["omega"], rb["NP"]["mu"])
+            if label in view.responses:
+                t, e, _ = view.responses[label]
+                run.set_data(t, e)
+        top = max(float(np.nanmax(rb[k]["mu"])) for rb in view.curves.values() for k in ("RS", "RP", "NP"))
+        changed = False
+        for a in self.ax[:2]:
+            changed |= fit_limits(a, 0.0, top, log=False)
+        t_end = max((float(r[0][-1]) for r in view.responses.values()), default=2.0)
+        if t_end > self.ax[2].get_xlim()[1]:
+            self.ax[2].set_xlim(0.0, t_end)
+            changed = True
+        if changed:
+            self.blit.invalidate()
+        self.t_title.set_text(f"6 V disturbance, all-pass $T_A$ = {view.T_A * 1e3:.1f} ms")
+
+    def png(self) -> bytes:
+        """The figure as PNG bytes (the curves over the kept background)."""
+        return self.blit.png()
+
+
 def mu_widget(controllers: dict, weights: HinfWeights | None = None):
     """Sliders for the performance weights and T_A redraw the RS/NP/RP curves of ``controllers``
-    (label -> K) and their all-pass disturbance responses (no synthesis, well under 1 s); the button
-    re-runs the D-K iteration for the current weights and T_A, printing each iteration, and adds the
-    new controller."""
+    (label -> K) and their all-pass disturbance responses (no synthesis) on one persistent figure
+    (an ``ipywidgets.Image``); the button re-runs the D-K iteration for the current weights and T_A,
+    showing each iteration as it finishes, and adds the new controller."""
     import ipywidgets as w
-    import matplotlib.pyplot as plt
-    from IPython.display import display
     base = weights or DEFAULT_WEIGHTS
-    sliders = {k: _log_slider(k, lo, hi, getattr(base, k)) for k, (lo, hi) in WEIGHT_SLIDERS.items()}
-    ta = w.FloatLogSlider(value=0.004, base=10, min=-3.3, max=-1.7, step=0.05,
-                          description="T_A [s]", continuous_update=False)
-    button = w.Button(description="run D-K (weights, T_A)")
-    out, log, status = w.Output(), w.Output(), w.Label()
+    sliders = {k: make_slider(spec, getattr(base, k)) for k, spec in WEIGHT_SPECS.items()}
+    ta = make_slider(TA_MU_SPEC, 0.004)
+    button = w.Button(description="run D-K iteration (current weights and T_A)",
+                      layout=w.Layout(width="auto"), button_style="primary")
+    log, status = w.HTML(), w.HTML(layout=w.Layout(min_height="1.6em"))
+    image = w.Image(format="png")
+    plot = MuFigure()
     ctrl = dict(controllers)
 
     def current():
         return base.with_(**{k: s.value for k, s in sliders.items()})
 
     def redraw(_=None):
-        view = mu_analysis_update(ctrl, current(), ta.value)
-        status.value = f"{view.message}   ({view.seconds:.2f} s)"
-        with out:
-            out.clear_output(wait=True)
-            fig = draw_mu(view)
-            display(fig)
-            plt.close(fig)
+        with Busy(status, "mu analysis and the all-pass runs"):
+            view = mu_analysis_update(ctrl, current(), ta.value)
+            plot.show(view)
+            png = plot.png()
+        status.value = (f"<b>{html.escape(view.message)}</b> "
+                        f"<span style='color:#666'>({view.seconds:.2f} s)</span>")
+        image.value = png
 
     def run(_):
-        with log:
-            log.clear_output()
-            d = mu_run(current(), ta.value)
+        lines = []
+
+        def progress(text):
+            lines.append(html.escape(text))
+            log.value = "<pre style='margin:0'>" + "\n".join(lines) + "</pre>"
+
+        button.disabled = True
+        button.description = "D-K iteration running ..."
+        progress(f"D-K iteration for T_A = {ta.value * 1e3:.2f} ms started")
+        try:
+            d = mu_run(current(), ta.value, progress=progress)
+        finally:
+            button.disabled = False
+            button.description = "run D-K iteration (current weights and T_A)"
         if d is not None:
             ctrl[f"mu (T_A = {ta.value * 1e3:.1f} ms)"] = d.K
             redraw()
@@ -279,5 +487,8 @@ def mu_widget(controllers: dict, weights: HinfWeights | None = None):
         s.observe(redraw, names="value")
     button.on_click(run)
     redraw()
-    return w.VBox([w.HBox([w.VBox(list(sliders.values())[:4]), w.VBox(list(sliders.values())[4:] + [ta])]),
-                   button, status, log, out])
+    box = w.VBox([_weight_box(sliders, WEIGHT_SPECS, [slider_row(ta, TA_MU_SPEC)]), button, log,
+                  status, image])
+    box.sliders, box.ta, box.button, box.dk_log, box.status = sliders, ta, button, log, status
+    box.redraw, box.run, box.image, box.plot = redraw, run, image, plot
+    return box
