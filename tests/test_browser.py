@@ -106,6 +106,20 @@ def test_notebook_runs_in_the_browser_and_its_explorers_respond(lab, browser, na
             nb.wait_idle(120_000)
             nb.screenshot_explorer(i, SHOTS / f"{stem}_explorer{i}_after.png")
         assert nb.errors() == [], f"{name}: error output after moving the sliders"
+        button = nb.page.locator(".jp-Notebook button", has_text="run D-K iteration")
+        if button.count():
+            # the D-K button shows each iteration while the iteration is still running
+            button.first.click()
+            nb.page.wait_for_function(
+                "() => document.querySelector('.jp-Notebook').innerText.includes('D-K iteration 1:')",
+                timeout=120_000)
+            still = nb.page.locator(".jp-Notebook button", has_text="D-K iteration running").count()
+            nb.page.wait_for_function(
+                "() => document.querySelector('.jp-Notebook').innerText.includes('done: peak mu')",
+                timeout=300_000)
+            assert still, f"{name}: the first D-K iteration appeared only after the run ended"
+            nb.wait_idle(120_000)
+            assert nb.errors() == [], f"{name}: error output after the D-K run"
     finally:
         nb.close()
 
