@@ -106,7 +106,7 @@ class Lab:
     def __enter__(self):
         venv = sys.prefix
         args = (f"--no-browser --port={self.port} --ServerApp.port_retries=0 --ServerApp.ip=127.0.0.1 "
-                f"--IdentityProvider.token={self.token}")
+                f"--IdentityProvider.token={self.token} --LabApp.expose_app_in_browser=True")
         cmd = ["make", "-C", str(REPO), "--no-print-directory", "-o", f"{venv}/.pendcon-installed", "lab",
                f"VENV={venv}", f"LAB_ROOT={self.root}", f"LAB_ARGS={args}"]
         self._log = open(self.log_path, "w")
@@ -235,32 +235,50 @@ class NotebookPage:
         self.console_errors = []
         self.page.on("console", lambda m: self.console_errors.append(m.text) if m.type == "error" else None)
 
-    def open(self, timeout_ms: float = 120_000) -> None:
-        """Load the notebook and wait until its kernel is idle."""
+    def open(self, timeout_ms: float = 180_000) -> None:
+        """Load the notebook and wait until it is rendered and its kernel is idle."""
         p = self.page
+        p.set_default_timeout(timeout_ms)
         p.goto(self.lab.url(self.path), wait_until="domcontentloaded", timeout=timeout_ms)
-        p.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=timeout_ms)
+        p.wait_for_function(
+            """() => { const nb = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden)');
+                 return nb && !nb.querySelector('.jp-Spinner') && nb.querySelectorAll('.jp-Cell').length > 1; }""",
+            timeout=timeout_ms)
         self.wait_idle(timeout_ms)
 
     def wait_idle(self, timeout_ms: float) -> None:
+        """Wait until the status bar says the kernel is idle."""
         self.page.wait_for_function(
-            """() => { const s = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) '
-                 + '.jp-Notebook-ExecutionIndicator'); return s && s.getAttribute('data-status') === 'idle'; }""",
-            timeout=timeout_ms)
+            """() => Array.from(document.querySelectorAll('.jp-StatusBar-TextItem, .jp-StatusBar-Component'))
+                 .some(e => /\\| Idle/.test(e.textContent || ''))""",
+            timeout=timeout_ms, polling=200)
 
     def title_dirty(self) -> bool:
         """JupyterLab's "modified" mark on the notebook's tab."""
         return self.page.evaluate(
             "() => !!document.querySelector('.lm-TabBar-tab.lm-mod-current.jp-mod-dirty')")
 
+    def settles_clean(self, timeout_ms: float = 15_000) -> bool:
+        """True if the "modified" mark is off within ``timeout_ms`` of opening (JupyterLab sets it
+        for a moment while it loads the model, then compares with the file and clears it; a real
+        difference, e.g. another kernelspec, keeps it)."""
+        from playwright.sync_api import TimeoutError as PlaywrightTimeout
+        try:
+            self.page.wait_for_function(
+                "() => !document.querySelector('.lm-TabBar-tab.lm-mod-current.jp-mod-dirty')", timeout=timeout_ms)
+            return True
+        except PlaywrightTimeout:
+            return False
+
     def run_all(self, timeout_ms: float = 600_000) -> float:
-        """Run > Run All Cells, wait until every code cell has run; returns the wall time [s]."""
+        """Run All Cells (the menu's command, through the app object the test server exposes),
+        wait until every cell has run or the run stopped at an error; returns the wall time [s]."""
         p = self.page
         t0 = time.perf_counter()
-        p.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-        p.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
-        p.wait_for_function(f"() => ({PROMPTS_JS})().some(t => t.includes('*'))", timeout=60_000)
-        p.wait_for_function(f"() => !({PROMPTS_JS})().some(t => t.includes('*'))", timeout=timeout_ms)
+        p.set_default_timeout(timeout_ms)
+        self.run_result = p.evaluate(
+            "async () => { try { return {ok: await window.jupyterapp.commands.execute('notebook:run-all-cells')}; }"
+            " catch (e) { return {ok: false, error: String(e)}; } }")
         self.wait_idle(timeout_ms)
         return time.perf_counter() - t0
 

@@ -90,7 +90,7 @@ def test_notebook_runs_in_the_browser_and_its_explorers_respond(lab, browser, na
         assert nb.raw_widget_text() == [], f"{name}: widget cells show raw text before running"
         saved = nb.explorers()
         assert saved >= MIN_EXPLORERS.get(name, 0), f"{name}: {saved} saved explorer pictures"
-        assert not nb.title_dirty(), f"{name}: marked modified on opening (kernelspec?)"
+        assert nb.settles_clean(), f"{name}: marked modified on opening (kernelspec?)"
         nb.run_all()
         prompts = nb.prompts()
         assert prompts and all(p.strip("[]: ").isdigit() for p in prompts), f"{name}: not all cells ran: {prompts}"
