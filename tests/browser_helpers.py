@@ -294,6 +294,17 @@ class NotebookPage:
     def explorers(self) -> int:
         return self.page.evaluate(EXPLORERS_JS)
 
+    def wait_explorers(self, n: int, timeout_ms: float = 30_000) -> int:
+        """Wait (the widget manager renders saved state a moment after the kernel is ready) until at
+        least ``n`` explorers show; returns how many do."""
+        from playwright.sync_api import TimeoutError as PlaywrightTimeout
+        if n > 0:
+            try:
+                self.page.wait_for_function(f"() => ({EXPLORERS_JS})() >= {int(n)}", timeout=timeout_ms)
+            except PlaywrightTimeout:
+                pass
+        return self.explorers()
+
     def explorer_box(self, index: int):
         return self.page.locator(".jp-OutputArea-output:has(img.widget-image):has(.widget-slider)").nth(index)
 

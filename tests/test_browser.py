@@ -87,15 +87,15 @@ def test_notebook_runs_in_the_browser_and_its_explorers_respond(lab, browser, na
     try:
         nb.open()
         # a never-run notebook: saved pictures, no raw widget text, not marked modified
+        saved = nb.wait_explorers(MIN_EXPLORERS.get(name, 0))
         assert nb.raw_widget_text() == [], f"{name}: widget cells show raw text before running"
-        saved = nb.explorers()
         assert saved >= MIN_EXPLORERS.get(name, 0), f"{name}: {saved} saved explorer pictures"
         assert nb.settles_clean(), f"{name}: marked modified on opening (kernelspec?)"
         nb.run_all()
         prompts = nb.prompts()
         assert prompts and all(p.strip("[]: ").isdigit() for p in prompts), f"{name}: not all cells ran: {prompts}"
         assert nb.errors() == [], f"{name}: error output"
-        n = nb.explorers()
+        n = nb.wait_explorers(MIN_EXPLORERS.get(name, 0))
         assert n >= MIN_EXPLORERS.get(name, 0), f"{name}: {n} explorers after running"
         stem = name.removesuffix(".ipynb")
         for i in range(n):
