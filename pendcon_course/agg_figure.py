@@ -35,8 +35,8 @@ def agg_figure(figsize, dpi: float | None = None, ncols: int = 1, nrows: int = 1
 
 def png_bytes(fig, render: bool = True) -> bytes:
     """The Agg canvas of ``fig`` as PNG bytes: one render (skipped with ``render=False`` when the
-    canvas is already up to date, e.g. after a blit), then the light zlib level 1 of Pillow (about 5x
-    faster than matplotlib's ``savefig`` default for a 1000 x 400 px figure, and a third larger)."""
+    canvas is already up to date, e.g. after a blit), then Pillow's light zlib level 1 (about 20 ms
+    for an 1100 x 560 px figure, 95 kB; ``benchmarks/bench_browser.py`` times it)."""
     from PIL import Image
     if render:
         fig.canvas.draw()
