@@ -126,15 +126,9 @@ class Lab:
         raise RuntimeError(f"JupyterLab did not answer within {self.startup_timeout:.0f} s:\n{self.log()}")
 
     def __exit__(self, *exc):
-        if self.proc is not None and self.proc.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(self.proc.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
+        if self.proc is not None:
+            _stop_group(self.proc.pid, reap=self.proc.poll)
+            self.proc.wait()
         if getattr(self, "_log", None):
             self._log.close()
         shutil.rmtree(self.tmp, ignore_errors=True)
@@ -155,6 +149,26 @@ class Lab:
     def work(self, folder: str, name: str) -> str:
         """The lab path of the working copy of ``folder/name``."""
         return f"work/{folder}/{name}"
+
+
+def _stop_group(pgid: int, grace_s: float = 20.0, reap=None) -> None:
+    """SIGTERM to the whole process group (make, the shell, jupyter-lab, its kernels), then SIGKILL
+    to whatever is left after ``grace_s``: make's exit alone does not mean the server stopped."""
+    try:
+        os.killpg(pgid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    deadline = time.monotonic() + grace_s
+    while time.monotonic() < deadline:
+        if reap is not None:
+            reap()                        # a dead but unreaped leader would keep the group alive
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.2)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(pgid, signal.SIGKILL)
 
 
 def launch(playwright):
@@ -271,14 +285,30 @@ class NotebookPage:
             return False
 
     def run_all(self, timeout_ms: float = 600_000) -> float:
-        """Run All Cells (the menu's command, through the app object the test server exposes),
-        wait until every cell has run or the run stopped at an error; returns the wall time [s]."""
+        """Run All Cells (the menu's command, through the app object the test server exposes) and wait
+        until the command reports the run finished, or every code cell shows an execution count and
+        the kernel is idle (the command's promise can be lost when the page's kernel websocket
+        reconnects under load); returns the wall time [s]. On a timeout a screenshot is saved next
+        to the explorer screenshots and the error says so."""
         p = self.page
         t0 = time.perf_counter()
-        p.set_default_timeout(timeout_ms)
-        self.run_result = p.evaluate(
-            "async () => { try { return {ok: await window.jupyterapp.commands.execute('notebook:run-all-cells')}; }"
-            " catch (e) { return {ok: false, error: String(e)}; } }")
+        p.evaluate("() => { window.__pendconDone = undefined; "
+                   "window.jupyterapp.commands.execute('notebook:run-all-cells')"
+                   ".then(ok => { window.__pendconDone = {ok}; }, e => { window.__pendconDone = {ok: false, error: String(e)}; }); }")
+        done = f"""() => {{
+            if (window.__pendconDone !== undefined) return true;
+            const pr = ({PROMPTS_JS})();
+            const idle = Array.from(document.querySelectorAll('.jp-StatusBar-TextItem, .jp-StatusBar-Component'))
+                 .some(e => /\\| Idle/.test(e.textContent || ''));
+            return idle && pr.length > 0 && pr.every(t => /\\[\\d+\\]/.test(t)); }}"""
+        try:
+            p.wait_for_function(done, timeout=timeout_ms, polling=500)
+        except Exception:
+            shot = Path(os.environ.get("PENDCON_SHOTS") or tempfile.gettempdir()) / "run_all_timeout.png"
+            p.screenshot(path=str(shot))
+            raise AssertionError(f"{self.path}: Run All did not finish within {timeout_ms / 1e3:.0f} s "
+                                 f"(prompts {self.prompts()}; screenshot {shot})")
+        self.run_result = p.evaluate("() => window.__pendconDone")
         self.wait_idle(timeout_ms)
         return time.perf_counter() - t0
 
