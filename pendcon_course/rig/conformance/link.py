@@ -78,6 +78,7 @@ class Link:
     def pump(self, seconds: float = 0.0) -> None:
         """Read and parse for ``seconds`` [s] (at least once), heartbeating if ``feed``."""
         end = time.monotonic() + seconds
+        got = False
         while True:
             now = time.monotonic()
             if self.feed and now - self.last_tx >= HEARTBEAT:
@@ -90,9 +91,12 @@ class Link:
                     time.sleep(min(wait, 0.001))
                 data = self.port.read(65536)
             except Exception as exc:  # noqa: BLE001
-                self.eof = True
+                first, self.eof = not self.eof, True
+                if first and got:           # hand over what came before the end; raise next time
+                    return
                 raise LinkError(f"{self.url}: read failed ({exc})") from None
             if data:
+                got = True
                 self.reader.feed(data)
                 t = time.monotonic()
                 for f in self.reader.frames():
