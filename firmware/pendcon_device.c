@@ -22,173 +22,6 @@ enum { K_STEP = 1, K_SINE, K_CHIRP, K_CLOSED, K_FREE, K_HOST };
 enum { FL_ARMED = 0x01, FL_ESTOP = 0x02, FL_WATCHDOG = 0x04, FL_RUNNING = 0x08, FL_CLAMPED = 0x10,
        FL_HOST = 0x20, FL_SIM = 0x40 };
 
-/* ---------------------------------------------------------------- CRC-32 (IEEE 802.3 / zlib) */
-static const uint32_t CRC_NIBBLE[16] = {
-    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u,
-    0x5005713Cu, 0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u,
-    0xA00AE278u, 0xBDBDF21Cu};
-
-uint32_t pc_crc32(uint32_t crc, const uint8_t *p, size_t n)
-{
-    crc = ~crc;
-    while (n--) {
-        crc ^= *p++;
-        crc = (crc >> 4) ^ CRC_NIBBLE[crc & 15u];
-        crc = (crc >> 4) ^ CRC_NIBBLE[crc & 15u];
-    }
-    return ~crc;
-}
-
-/* ---------------------------------------------------------------- little-endian fields */
-static uint16_t rd16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
-static uint32_t rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-static float rdf32(const uint8_t *p) { uint32_t v = rd32(p); float f; memcpy(&f, &v, 4); return f; }
-static double rdf64(const uint8_t *p)
-{
-    uint64_t v = (uint64_t)rd32(p) | ((uint64_t)rd32(p + 4) << 32);
-    double x;
-    memcpy(&x, &v, 8);
-    return x;
-}
-static uint8_t *wr16(uint8_t *p, uint16_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); return p + 2; }
-static uint8_t *wr32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); p[2] = (uint8_t)(v >> 16); p[3] = (uint8_t)(v >> 24);
-    return p + 4;
-}
-static uint8_t *wrf32(uint8_t *p, float f) { uint32_t v; memcpy(&v, &f, 4); return wr32(p, v); }
-static uint8_t *wrf64(uint8_t *p, double x)
-{
-    uint64_t v;
-    memcpy(&v, &x, 8);
-    p = wr32(p, (uint32_t)v);
-    return wr32(p, (uint32_t)(v >> 32));
-}
-
-/* ---------------------------------------------------------------- frames */
-size_t pc_encode(uint8_t *out, uint8_t type, uint16_t seq, const uint8_t *payload, uint16_t len)
-{
-    out[0] = PC_START_BYTE;
-    wr16(out + 1, len);
-    wr16(out + 3, seq);
-    out[5] = type;
-    if (len)
-        memcpy(out + 6, payload, len);
-    wr32(out + 6 + len, pc_crc32(0, out + 1, (size_t)5 + len));
-    return (size_t)len + PC_FRAME_OVERHEAD;
-}
-
-size_t pc_encode_nak(uint8_t *out, uint16_t seq, uint16_t cmd_seq, uint8_t code, const char *msg)
-{
-    uint8_t body[3 + 120];
-    size_t m = strlen(msg);
-    if (m > 120)
-        m = 120;
-    wr16(body, cmd_seq);
-    body[2] = code;
-    memcpy(body + 3, msg, m);
-    return pc_encode(out, PC_NAK, seq, body, (uint16_t)(3 + m));
-}
-
-void pc_reader_init(pc_reader *r) { memset(r, 0, sizeof *r); }
-
-static void drop(pc_reader *r, uint16_t k)
-{
-    if (k >= r->n) {
-        r->n = 0;
-        return;
-    }
-    memmove(r->buf, r->buf + k, (size_t)(r->n - k));
-    r->n = (uint16_t)(r->n - k);
-}
-
-void pc_reader_feed(pc_reader *r, const uint8_t *data, size_t n)
-{
-    if (r->consume) {
-        drop(r, r->consume);
-        r->consume = 0;
-    }
-    while (n) {
-        size_t room = (size_t)PC_RX_CAP - r->n, m;
-        if (!room) {                 /* full without a frame: the oldest byte cannot start one */
-            drop(r, 1);
-            r->skipped++;
-            continue;
-        }
-        m = n < room ? n : room;
-        memcpy(r->buf + r->n, data, m);
-        r->n = (uint16_t)(r->n + m);
-        data += m;
-        n -= m;
-    }
-}
-
-/* A complete frame with a valid CRC starting after offset 0: its offset, else 0. */
-static uint16_t later_frame(const pc_reader *r)
-{
-    uint16_t j;
-    for (j = 1; j + PC_FRAME_OVERHEAD <= r->n; j++) {
-        uint16_t len;
-        if (r->buf[j] != PC_START_BYTE)
-            continue;
-        len = rd16(r->buf + j + 1);
-        if (len > PC_MAX_PAYLOAD || (uint32_t)j + len + PC_FRAME_OVERHEAD > r->n)
-            continue;
-        if (rd32(r->buf + j + 6 + len) == pc_crc32(0, r->buf + j + 1, (size_t)5 + len))
-            return j;
-    }
-    return 0;
-}
-
-int pc_reader_next(pc_reader *r, pc_frame *f)
-{
-    if (r->consume) {
-        drop(r, r->consume);
-        r->consume = 0;
-    }
-    for (;;) {
-        uint16_t i = 0, len, j;
-        while (i < r->n && r->buf[i] != PC_START_BYTE)
-            i++;
-        if (i) {
-            r->skipped += i;
-            drop(r, i);
-        }
-        if (r->n < 6)
-            return 0;
-        len = rd16(r->buf + 1);
-        if (len > PC_MAX_PAYLOAD) {         /* not a start byte */
-            r->skipped++;
-            drop(r, 1);
-            continue;
-        }
-        if ((uint32_t)len + PC_FRAME_OVERHEAD > r->n) {
-            j = later_frame(r);              /* truncated if a valid frame follows (2.3) */
-            if (!j)
-                return 0;
-            r->crc_errors++;
-            r->skipped += j;
-            drop(r, j);
-            continue;
-        }
-        if (rd32(r->buf + 6 + len) != pc_crc32(0, r->buf + 1, (size_t)5 + len)) {
-            r->crc_errors++;                  /* drop only the start byte */
-            r->skipped++;
-            drop(r, 1);
-            continue;
-        }
-        f->seq = rd16(r->buf + 3);
-        f->type = r->buf[5];
-        f->len = len;
-        f->payload = r->buf + 6;
-        r->consume = (uint16_t)(len + PC_FRAME_OVERHEAD);
-        return 1;
-    }
-}
-
 /* ---------------------------------------------------------------- output ring */
 static uint32_t tx_free(const pc_device *d) { return PC_TX_CAP - (d->tx_head - d->tx_tail); }
 
@@ -212,22 +45,11 @@ static void emit(pc_device *d, uint8_t type, const uint8_t *payload, uint16_t le
     }
     d->seq = (uint16_t)(d->seq + 1);
     hdr[0] = PC_START_BYTE;
-    wr16(hdr + 1, len);
-    wr16(hdr + 3, d->seq);
+    pc_wr16(hdr + 1, len);
+    pc_wr16(hdr + 3, d->seq);
     hdr[5] = type;
-    c = pc_crc32(0, hdr + 1, 5);
-    c = ~c;                                    /* continue the CRC over the payload */
-    {
-        size_t n = len;
-        const uint8_t *p = payload;
-        while (n--) {
-            c ^= *p++;
-            c = (c >> 4) ^ CRC_NIBBLE[c & 15u];
-            c = (c >> 4) ^ CRC_NIBBLE[c & 15u];
-        }
-    }
-    c = ~c;
-    wr32(crc, c);
+    c = pc_crc32(pc_crc32(0, hdr + 1, 5), payload, len);
+    pc_wr32(crc, c);
     tx_put(d, hdr, 6);
     tx_put(d, payload, len);
     tx_put(d, crc, 4);
@@ -236,15 +58,15 @@ static void emit(pc_device *d, uint8_t type, const uint8_t *payload, uint16_t le
 static void pack_record(uint8_t *b, const pc_record *r, int32_t k)
 {
     uint8_t *p = b;
-    p = wr32(p, r->tick);
-    p = wrf64(p, r->t);
-    p = wr32(p, (uint32_t)k);
-    p = wr32(p, (uint32_t)r->ref);
-    p = wr32(p, (uint32_t)r->phi);
-    p = wr32(p, (uint32_t)r->delta);
-    p = wrf32(p, r->u);
-    p = wrf32(p, r->i);
-    p = wrf32(p, r->d);
+    p = pc_wr32(p, r->tick);
+    p = pc_wrf64(p, r->t);
+    p = pc_wr32(p, (uint32_t)k);
+    p = pc_wr32(p, (uint32_t)r->ref);
+    p = pc_wr32(p, (uint32_t)r->phi);
+    p = pc_wr32(p, (uint32_t)r->delta);
+    p = pc_wrf32(p, r->u);
+    p = pc_wrf32(p, r->i);
+    p = pc_wrf32(p, r->d);
     p[0] = r->flags;
     p[1] = r->fault;
 }
@@ -269,7 +91,7 @@ size_t pc_device_tx(pc_device *d, uint8_t *out, size_t max)
 static void ack(pc_device *d, uint16_t seq)
 {
     uint8_t b[3];
-    wr16(b, seq);
+    pc_wr16(b, seq);
     b[2] = 0;
     emit(d, PC_ACK, b, 3, 0);
 }
@@ -298,7 +120,7 @@ static void nak(pc_device *d, uint16_t seq, uint8_t code)
     uint8_t b[3 + 64];
     const char *m = nak_text(code);
     size_t n = strlen(m);
-    wr16(b, seq);
+    pc_wr16(b, seq);
     b[2] = code;
     memcpy(b + 3, m, n);
     emit(d, PC_NAK, b, (uint16_t)(3 + n), 0);
@@ -361,7 +183,7 @@ static void event(pc_device *d, uint8_t code, const char *msg)
     if (n > 64)
         n = 64;
     b[0] = code;
-    wr32(b + 1, d->tick);
+    pc_wr32(b + 1, d->tick);
     memcpy(b + 5, msg, n);
     emit(d, PC_FAULT, b, (uint16_t)(5 + n), 0);
 }
@@ -388,7 +210,7 @@ static void finish(pc_device *d, uint8_t reason, uint8_t fault)
     d->pending = 0;
     d->armed = 0;
     d->u_cmd = 0.0f;
-    wr32(b, d->nbuf);
+    pc_wr32(b, d->nbuf);
     b[4] = reason;
     b[5] = fault;
     emit(d, PC_EXP_END, b, 6, 0);
@@ -437,9 +259,9 @@ static uint8_t cmd_arm(pc_device *d, const pc_frame *f)
         return PC_E_PAYLOAD;
     if (d->running)
         return PC_E_BUSY;
-    wd = rdf32(f->payload);
-    ul = rdf32(f->payload + 4);
-    al = rdf32(f->payload + 8);
+    wd = pc_rdf32(f->payload);
+    ul = pc_rdf32(f->payload + 4);
+    al = pc_rdf32(f->payload + 8);
     if (!isfinite(wd) || !isfinite(ul) || !isfinite(al))
         return PC_E_NOT_FINITE;
     if (!(wd >= (double)(float)(3.0 * d->cfg.idle_sample_time) && wd <= 10.0))
@@ -471,7 +293,7 @@ static uint8_t cmd_set_voltage(pc_device *d, const pc_frame *f)
         d->u_cmd = 0.0f;
         return PC_E_PAYLOAD;
     }
-    u = rdf32(f->payload);
+    u = pc_rdf32(f->payload);
     if (!isfinite(u)) {
         d->u_cmd = 0.0f;
         return PC_E_NOT_FINITE;
@@ -487,7 +309,7 @@ static uint8_t cmd_set_voltage(pc_device *d, const pc_frame *f)
         return PC_E_RANGE;
     }
     d->u_cmd = u;
-    d->ref = (int32_t)rd32(f->payload + 4);
+    d->ref = (int32_t)pc_rd32(f->payload + 4);
     return 0;
 }
 
@@ -504,7 +326,7 @@ static uint8_t cmd_load_controller(pc_device *d, const pc_frame *f)
     if (d->running)
         return PC_E_BUSY;
     for (i = 0; i < count; i++) {
-        v = rdf64(f->payload + 2 + 8 * i);
+        v = pc_rdf64(f->payload + 2 + 8 * i);
         if (!isfinite(v))
             return PC_E_NOT_FINITE;
     }
@@ -512,11 +334,11 @@ static uint8_t cmd_load_controller(pc_device *d, const pc_frame *f)
         return PC_E_RANGE;
     {
         const uint8_t *p = f->payload + 2;
-        for (i = 0; i < n * n; i++, p += 8) d->A[i] = rdf64(p);
-        for (i = 0; i < 2 * n; i++, p += 8) d->B[i] = rdf64(p);
-        for (i = 0; i < n; i++, p += 8) d->C[i] = rdf64(p);
-        for (i = 0; i < 2; i++, p += 8) d->D[i] = rdf64(p);
-        for (i = 0; i < 2; i++, p += 8) d->y0[i] = rdf64(p);
+        for (i = 0; i < n * n; i++, p += 8) d->A[i] = pc_rdf64(p);
+        for (i = 0; i < 2 * n; i++, p += 8) d->B[i] = pc_rdf64(p);
+        for (i = 0; i < n; i++, p += 8) d->C[i] = pc_rdf64(p);
+        for (i = 0; i < 2; i++, p += 8) d->D[i] = pc_rdf64(p);
+        for (i = 0; i < 2; i++, p += 8) d->y0[i] = pc_rdf64(p);
     }
     d->nx = (uint8_t)n;
     d->has_controller = 1;
@@ -542,10 +364,10 @@ static uint8_t cmd_start(pc_device *d, const pc_frame *f)
         return PC_E_NOT_ARMED;
     kind = p[0];
     eq = p[1];
-    ts = rdf64(p + 2);
-    n = rd32(p + 10);
+    ts = pc_rdf64(p + 2);
+    n = pc_rd32(p + 10);
     for (i = 0; i < 8; i++)      /* amplitude frequency w0 w1 t_step disturbance d_start duration */
-        v[i] = rdf64(p + 14 + 8 * i);
+        v[i] = pc_rdf64(p + 14 + 8 * i);
     if (!isfinite(ts) || !finite_all(v, 7))
         return PC_E_NOT_FINITE;
     if (kind < K_STEP || kind > K_HOST || eq > 3)
@@ -611,11 +433,11 @@ static void info(pc_device *d)
     uint8_t b[48], *p = b;
     *p++ = PC_PROTOCOL_VERSION;
     *p++ = d->plant.place ? 1 : 0;
-    p = wr16(p, d->cfg.counts_per_rev);
-    p = wrf64(p, d->cfg.u_max);
-    p = wrf64(p, d->cfg.idle_sample_time);
-    p = wrf64(p, d->cfg.min_sample_time);
-    p = wr32(p, PC_BUFFER_SAMPLES);
+    p = pc_wr16(p, d->cfg.counts_per_rev);
+    p = pc_wrf64(p, d->cfg.u_max);
+    p = pc_wrf64(p, d->cfg.idle_sample_time);
+    p = pc_wrf64(p, d->cfg.min_sample_time);
+    p = pc_wr32(p, PC_BUFFER_SAMPLES);
     memcpy(p, d->cfg.name, 16);
     emit(d, PC_INFO, b, 48, 0);
 }
@@ -648,7 +470,7 @@ static void handle(pc_device *d, const pc_frame *f)
         } else {
             uint8_t b[12];
             memcpy(b, f->payload, 8);
-            wr32(b + 8, d->tick);
+            pc_wr32(b + 8, d->tick);
             emit(d, PC_PONG, b, 12, 0);
         }
         return;
@@ -658,8 +480,8 @@ static void handle(pc_device *d, const pc_frame *f)
             nak(d, f->seq, PC_E_PAYLOAD);
             return;
         }
-        k0 = rd32(f->payload);
-        count = rd16(f->payload + 4);
+        k0 = pc_rd32(f->payload);
+        count = pc_rd16(f->payload + 4);
         if (count < 1 || count > RESEND_MAX || k0 >= d->nbuf) {
             nak(d, f->seq, PC_E_RANGE);
             return;

@@ -21,10 +21,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "pc_frame.h"
+
 #define PC_PROTOCOL_VERSION 1
-#define PC_START_BYTE 0xA5
-#define PC_MAX_PAYLOAD 4096
-#define PC_FRAME_OVERHEAD 10
 
 #ifndef PC_BUFFER_SAMPLES
 #define PC_BUFFER_SAMPLES 2000   /* experiment buffer [samples] (40 bytes each) */
@@ -38,7 +37,6 @@
 #ifndef PC_DEDUP
 #define PC_DEDUP 256             /* answers remembered (protocol section 3.2) */
 #endif
-#define PC_RX_CAP (PC_MAX_PAYLOAD + PC_FRAME_OVERHEAD)
 
 /* message types */
 enum {
@@ -78,20 +76,6 @@ typedef struct {
     double min_sample_time;       /* [s] fastest experiment period */
     char name[16];                /* INFO name, NUL-padded */
 } pc_config;
-
-/* A frame reader that resynchronises after damage (protocol section 2.3). */
-typedef struct {
-    uint8_t buf[PC_RX_CAP];
-    uint16_t n, consume;          /* bytes held; bytes of the frame last returned */
-    uint32_t crc_errors, skipped;
-} pc_reader;
-
-typedef struct {
-    uint8_t type;
-    uint16_t seq;
-    uint16_t len;
-    const uint8_t *payload;
-} pc_frame;
 
 typedef struct {                  /* one buffered sample (k is its index); 40 bytes */
     double t;
@@ -148,13 +132,5 @@ size_t pc_device_tx(pc_device *d, uint8_t *out, size_t max);
 void pc_device_disconnect(pc_device *d);
 void pc_device_button(pc_device *d);          /* the rig's e-stop button: fault 6 */
 double pc_device_period(const pc_device *d);  /* [s] the current sample period */
-
-/* Frame helpers (also for a transport that refuses a second host with NAK 12). */
-uint32_t pc_crc32(uint32_t crc, const uint8_t *p, size_t n);   /* start with crc = 0 */
-void pc_reader_init(pc_reader *r);
-void pc_reader_feed(pc_reader *r, const uint8_t *data, size_t n);
-int pc_reader_next(pc_reader *r, pc_frame *f);   /* 1: a frame (valid until the next call) */
-size_t pc_encode(uint8_t *out, uint8_t type, uint16_t seq, const uint8_t *payload, uint16_t len);
-size_t pc_encode_nak(uint8_t *out, uint16_t seq, uint16_t cmd_seq, uint8_t code, const char *msg);
 
 #endif

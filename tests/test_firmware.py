@@ -32,7 +32,7 @@ def _make(target, build, **env):
 @needs_cc
 def test_module_compiles_cleanly_without_heap_or_os(tmp_path):
     _make("check", tmp_path)
-    nm = subprocess.run(["nm", "-u", str(tmp_path / "pendcon_device.o")], capture_output=True,
+    nm = subprocess.run(["nm", "-u", str(tmp_path / "pendcon_module.o")], capture_output=True,
                         text=True, check=True).stdout
     undefined = {line.split()[-1] for line in nm.splitlines() if line.strip()}
     assert undefined <= ALLOWED, f"the module needs {sorted(undefined - ALLOWED)}"
