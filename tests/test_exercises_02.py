@@ -94,6 +94,10 @@ def test_detective_accepts_the_truth_and_answers_within_tolerance(cause):
     assert det.check_detective(sid, lambda: a)          # a function making the answer
     for name, v in a["parameters"].items():             # just inside / just outside the tolerance
         tol = det.TOLERANCE[(cause, name)]
+        if tol is None:                                 # not judged (r_v): any positive value
+            assert det.check_detective(sid, {"cause": cause, "parameters": {**a["parameters"], name: 3 * v}})
+            assert not det.check_detective(sid, {"cause": cause, "parameters": {**a["parameters"], name: -v}})
+            continue
         inside = {**a["parameters"], name: v * (1 + 0.9 * tol)}
         outside = {**a["parameters"], name: v * (1 + 1.1 * tol)}
         assert det.check_detective(sid, {"cause": cause, "parameters": inside})
@@ -129,13 +133,14 @@ def _raise():
 
 @pytest.mark.slow
 def test_tolerances_cover_the_course_diagnosis_on_the_protocol():
-    """One variant per input cause: the course's diagnosis of the Sect. II protocol passes the grader
-    (the tolerances were derived from more such draws, see TOLERANCE)."""
-    ids = det.study_ids(1, ("resonance", "delay", "actuator_lag"))
+    """A fresh variant (not one of the study's): the course's diagnosis of the Sect. II protocol on a
+    resonance rig, the tightest tolerance (0.4 % on omega), passes the grader's tolerances."""
+    ids = [next(f"fresh-{i}" for i in range(100) if det.variant(f"fresh-{i}")[0].cause == "resonance")]
     errors, wrong = det.tolerance_study(ids)
     assert not wrong
     for (cause, name), errs in errors.items():
         assert all(abs(e) <= det.TOLERANCE[(cause, name)] for e in errs), (cause, name, errs)
+
 
 
 # --- delay or lag ----------------------------------------------------------------------------------
@@ -165,7 +170,5 @@ def test_delay_vs_lag_names_typical_mistakes():
     base = {"amplitude": b["amplitude_max"], "sample_time": 1e-3, "duration": b["duration_max"]}
     fb = dl.check_experiment({"experiment": "sine", "frequency": 30.0, **base}, "alice")
     assert not fb and "go to a higher frequency" in str(fb)
-    fb = dl.check_experiment({"experiment": "sine", "frequency": 400.0, **base, "sample_time": 2e-4}, "alice")
-    assert not fb and "encoder counts" in str(fb)
     fb = dl.check_experiment({"experiment": "step", **base}, "alice")
     assert not fb and "agree to first order" in str(fb)

@@ -8,6 +8,34 @@ feedback a student can use.
 * :mod:`.checks` holds :class:`Feedback` and the helpers shared by the graders; :mod:`.variant` the
   personal variants (``STUDENT_ID``).
 * one grader module per exercise, ``exNN_topic`` (NN = the course notebook).
+
+Exercises of notebooks 01-04 and what their graders check (every number a student draws comes from
+``STUDENT_ID``; data come from the course's reference rig, i.e. they are synthesized):
+
+====================== =============================================================================
+ex01_linearization     ``linearize(p) -> (A, B)`` at up-up against finite differences of the
+                       nonlinear model, for the nominal rig, the student's drawn rig and another
+ex01_pole_zero         ``pole_zero(p)`` -> omega_1, omega_2, omega_z1, omega_z2 [rad/s] of the
+                       student's drawn rig and two others against the state-space poles and zeros
+ex02_nrmse_fit         ``fit(y, yhat)``: MATLAB compare's NRMSE fit on made-up signal pairs
+ex02_detective         ``ratio_table(records)`` (own lock-in) on fresh sines of rigs with a known
+                       lag, gain and delay; the verdict ``{"cause", "parameters"}`` on the student's
+                       mystery rig against its hidden effect, within tolerances derived from the
+                       course's diagnosis (:data:`.ex02_detective.TOLERANCE`)
+ex02_delay_vs_lag      the student's experiment, recorded on a 5 ms delay rig and a 5 ms lag rig
+                       within a drawn budget: the course's diagnosis must name both
+ex03_pole_placement    ``place(A, B, poles)`` (Ackermann) on random systems, repeated poles included
+ex03_design_to_spec    a controller: stable on the nominal and extended plant, the 6 V disturbance
+                       on the nonlinear extended plant with the limit within a drawn peak and
+                       settling time
+ex04_lq_weights        ``lq_feedback(p, r, q_e)``: stabilising and optimal (r F + B^T P = 0 with P of
+                       the student's own closed loop) for the student's rig and fresh weights
+ex04_h2_to_spec        a controller: as ex03 plus stable with the all-pass and a T_i roll-off of at
+                       least -50 dB/decade, with tighter drawn bounds
+====================== =============================================================================
+
+Every exercise also has a free-text question (an nbgrader answer cell whose rubric only the
+instructor's version shows).
 """
 from .checks import Feedback, NotYet
 from .ex01_linearization import check_linearization

@@ -21,8 +21,8 @@ Graders:
   within :data:`TOLERANCE`, which is derived from what the data determine: three times the RMS
   relative error (bias from the rig's deviations included) of the course's own diagnosis,
   :func:`pendcon_course.identification.diagnose`, on the course's Sect. II protocol over drawn
-  variants and noise (:func:`tolerance_study` reproduces the numbers; ``docs`` of the study in its
-  docstring).
+  variants and noise (:func:`tolerance_study` reproduces the numbers; the study's result is in
+  :data:`TOLERANCE`'s docstring).
 """
 from __future__ import annotations
 
@@ -63,12 +63,33 @@ DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_ps
 course rig's :data:`~pendcon_course.refrig.DEFAULT_DEVIATIONS`)."""
 
 TOLERANCE = {
-    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.3, ("resonance", "k"): 0.2,
-    ("delay", "tau"): 0.05, ("actuator_lag", "T"): 0.05, ("gain", "factor"): 0.03,
-    ("friction", "r_c"): 0.3, ("friction", "r_v"): 0.5,
+    ("resonance", "omega"): 0.004, ("resonance", "damping"): 0.09, ("resonance", "k"): 0.03,
+    ("delay", "tau"): 0.5, ("actuator_lag", "T"): 0.2, ("gain", "factor"): 0.02,
+    ("friction", "r_c"): 0.3, ("friction", "r_v"): None,
 }
-"""Relative tolerance per (cause, parameter): 3 x the RMS relative error of the course's diagnosis
-on the Sect. II protocol (see :func:`tolerance_study`), rounded up to one significant digit."""
+"""Relative tolerance per (cause, parameter), derived from what the data determine: the course's own
+diagnosis on the Sect. II protocol (:func:`tolerance_study` on ``study_ids(6)``: 6 variants per cause,
+each rig with its drawn effect, deviations and noise; 30 diagnoses, every cause named right). With
+``rms`` the RMS relative error against the truth (bias from the deviations included) over the n = 6
+draws and ``sigma95 = rms sqrt(n / chi2_0.05(n))`` its 95 % upper confidence bound, the tolerance is
+``3 sigma95`` rounded up to one significant digit:
+
+========================= ========= ========= ======= =========
+parameter                 rms       sigma95   3 sig.  tolerance
+========================= ========= ========= ======= =========
+resonance omega           0.00056   0.0011    0.0032  0.004
+resonance damping         0.014     0.028     0.083   0.09
+resonance k               0.0049    0.0094    0.028   0.03
+delay tau                 0.081     0.16      0.47    0.5
+actuator_lag T            0.032     0.062     0.19    0.2
+gain factor               0.0031    0.0059    0.018   0.02
+friction r_c              0.042     0.081     0.24    0.3
+friction r_v              0.77      1.5       4.4     not judged
+========================= ========= ========= ======= =========
+
+``None``: the data do not determine the parameter (the course's diagnosis missed r_v by -76 % and
++166 % on two of the six rigs), so it is not judged. A short delay is poorly determined by the Sect. II
+protocol (errors up to 13 %), a resonance's frequency very well (0.13 % at most)."""
 
 MAX_SAMPLES = 400_000
 """Largest record the mystery rig makes (a longer one would only make the grader and the student
@@ -106,7 +127,11 @@ class MysteryRig:
 
         def guard(kind, fn):
             def run(*args, sample_time, duration=None, **kw):
-                amp = kw.get("amplitude", args[0] if args and kind != "open_loop" else None)
+                if kind == "open_loop":
+                    u = np.asarray(args[0] if args else kw["u"], dtype=float)
+                    amp = float(np.max(np.abs(u))) if u.size else 0.0
+                else:
+                    amp = kw.get("amplitude", args[0] if args else None)
                 if amp is not None and abs(amp) > u_max:
                     raise ValueError(f"{kind}: amplitude {amp} V is beyond the amplifier limit "
                                      f"+-{u_max} V")
@@ -260,14 +285,17 @@ _HINT = {
 }
 
 
+_UNIT_SLIPS = ((1e3, "looks like it is in ms instead of s"),
+               (2 * np.pi, "is 2 pi too large: the parameters are angular frequencies in rad/s"),
+               (1 / (2 * np.pi), "looks like it is in Hz instead of rad/s"))
+
+
 def _units_hint(cause, name, got, true):
+    """A hint when ``got`` is ``true`` times a typical unit slip (ms, 2 pi), else None."""
     r = got / true if true else np.inf
-    for factor, text in ((1e3, "in ms instead of s"), (2 * np.pi, "in rad/s where Hz... or the other "
-                                                                  "way: omega is in rad/s"),
-                         (1 / (2 * np.pi), "in Hz instead of rad/s"), (1e-3, "in ks?")):
+    for factor, text in _UNIT_SLIPS:
         if np.isclose(r, factor, rtol=0.1):
-            return f"{name} looks like it is {text}" if factor != 2 * np.pi else (
-                f"{name} is 2 pi too large: give the angular frequency in rad/s, not 2 pi times it")
+            return f"{name} {text}"
     if cause == "resonance" and name == "k" and np.isclose(got, true + 1, rtol=0.05):
         return "k is the k_I of eq. (2.3): the numerator's s^2 coefficient is 1 + k"
     return None
@@ -278,7 +306,7 @@ def check_detective(student: str | None, answer) -> Feedback:
     returning it) for the student's mystery rig.
 
     The cause must be the hidden one; each parameter must lie within :data:`TOLERANCE` (relative) of
-    the truth. Parameters in SI units, named as the CONTRACT's diagnosis names them (resonance:
+    the truth (a parameter whose tolerance is None only has to be a positive number). Parameters in SI units, named as the CONTRACT's diagnosis names them (resonance:
     omega [rad/s], damping, k; delay: tau [s]; actuator_lag: T [s]; gain: factor; friction: r_c
     [N m], r_v [N m s/rad]; none: {}).
     """
@@ -313,6 +341,10 @@ def check_detective(student: str | None, answer) -> Feedback:
             got = float(pars[name])
         except (TypeError, ValueError):
             return fb.fail(f"{name} must be a number, got {pars[name]!r}")
+        if tol is None:
+            if not (np.isfinite(got) and got > 0):
+                fb.fail(f"{name} must be a positive number")
+            continue
         if abs(got - true) <= tol * abs(true):
             continue
         hint = _units_hint(cause, name, got, true)
@@ -321,8 +353,11 @@ def check_detective(student: str | None, answer) -> Feedback:
                                (": too large" if got > true else ": too small")
                                + "; sharpen the experiment where the effect shows most"))
     if fb.passed:
-        fb.note(f"the cause is right and every parameter within the tolerance the course's own "
-                f"diagnosis achieves ({', '.join(f'{n} {100 * TOLERANCE[(cause, n)]:.0f} %' for n in sorted(want))})")
+        judged = [n for n in sorted(want) if TOLERANCE[(cause, n)] is not None]
+        fb.note("the cause is right and every parameter within what the data determine ("
+                + ", ".join(f"{n} {100 * TOLERANCE[(cause, n)]:.2g} %" for n in judged) + ")"
+                + "".join(f"; {n} is not judged: the course's own diagnosis cannot pin it down on such "
+                          "data" for n in sorted(want) if n not in judged))
     return fb
 
 
@@ -365,11 +400,3 @@ def tolerance_study(ids, out=None):
         if out is not None:
             out(f"{sid} {eff.cause} {eff.parameters} -> {d.cause} {d.parameters}")
     return errors, wrong
-
-
-__doc__ += """
-Tolerance study
----------------
-``tolerance_study(study_ids(6))`` (the course's diagnosis, Sect. II protocol, 6 variants per cause):
-see ``TOLERANCE`` for the resulting numbers.
-"""
