@@ -74,7 +74,8 @@ def test_nbgrader_metadata_and_a_free_text_answer(path):
     for c in nb.cells:
         if c.cell_type == "code" and "BEGIN SOLUTION" in c.source:
             assert c.metadata["nbgrader"]["solution"], c.source[:60]
-    text = [c for c in nb.cells if c.cell_type == "markdown" and c.metadata.get("nbgrader", {}).get("solution")]
+    text = [c for c in nb.cells
+            if c.cell_type == "markdown" and c.metadata.get("nbgrader", {}).get("solution")]
     assert text and all("Rubric" in c.source for c in text)
     if any("STUDENT_ID" in c.source for c in nb.cells):
         first = next(c for c in nb.cells if c.cell_type == "code")

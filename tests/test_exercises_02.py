@@ -114,7 +114,8 @@ def test_detective_names_typical_mistakes():
     assert not fb and "in ms instead of s" in str(fb)
     sid = _student_with("resonance")
     p = _truth(sid)["parameters"]
-    fb = det.check_detective(sid, {"cause": "resonance", "parameters": {**p, "omega": p["omega"] / (2 * np.pi)}})
+    hz = {**p, "omega": p["omega"] / (2 * np.pi)}
+    fb = det.check_detective(sid, {"cause": "resonance", "parameters": hz})
     assert not fb and "in Hz instead of rad/s" in str(fb)
     fb = det.check_detective(sid, {"cause": "none", "parameters": {}})
     assert not fb and "above 1000 rad/s" in str(fb)
@@ -158,7 +159,8 @@ def test_delay_vs_lag_rejects_impossible_experiments_fast():
     assert "above your budget" in str(dl.check_experiment({**good, "duration": 5.0}, "alice"))
     fb = dl.check_experiment({**good, "frequency": 100.0 * 2 * np.pi * 10, "sample_time": 1e-3}, "alice")
     assert "fewer than 10 samples per period" in str(fb)
-    assert "missing frequency" in str(dl.check_experiment({k: v for k, v in good.items() if k != "frequency"}, "alice"))
+    no_freq = {k: v for k, v in good.items() if k != "frequency"}
+    assert "missing frequency" in str(dl.check_experiment(no_freq, "alice"))
     assert "at most 20000" in str(dl.check_experiment({**good, "sample_time": 2e-5}, "alice"))
     assert "NotImplementedError" in str(dl.check_experiment(_raise, "alice"))
     assert 'return a dict {"experiment"' in str(dl.check_experiment(lambda: ("sine", 100), "alice"))

@@ -7,8 +7,8 @@ import pytest
 from pendcon_course.designs.h2 import h2
 from pendcon_course.designs.lq import lq, lq_gain
 from pendcon_course.exercises.ex04_h2_to_spec import check_h2_design, spec
-from pendcon_course.exercises.ex04_lq_weights import augmented, check_lq_feedback, optimality_residual, student_rig
-from pendcon_course.parameters import NOMINAL
+from pendcon_course.exercises.ex04_lq_weights import (augmented, check_lq_feedback, optimality_residual,
+                                                      student_rig)
 
 
 def _course(p, r, q_e):

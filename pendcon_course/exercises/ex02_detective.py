@@ -32,7 +32,6 @@ import numpy as np
 
 from ..dataio import Record
 from ..identification.comparison import simulate_record
-from ..identification.frequency import lockin
 from ..parameters import NOMINAL
 from ..plant import Plant
 from ..refrig import EFFECT_RANGES, Effect, ReferenceRig
@@ -48,8 +47,7 @@ CAUSES = ("resonance", "delay", "actuator_lag", "gain", "friction", "none")
 """The causes a variant is drawn from, with equal probability."""
 
 RANGES = {
-    "resonance": {"omega": EFFECT_RANGES["resonance"]["omega"], "damping": EFFECT_RANGES["resonance"]["damping"],
-                  "k": EFFECT_RANGES["resonance"]["k"]},
+    "resonance": dict(EFFECT_RANGES["resonance"]),
     "delay": {"tau": EFFECT_RANGES["delay"]["tau"]},
     "actuator_lag": {"T": EFFECT_RANGES["actuator_lag"]["T"]},
     "gain": {"factor": ((0.70, 0.88), (1.12, 1.30))},
@@ -63,33 +61,41 @@ DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_ps
 course rig's :data:`~pendcon_course.refrig.DEFAULT_DEVIATIONS`)."""
 
 TOLERANCE = {
-    ("resonance", "omega"): 0.004, ("resonance", "damping"): 0.09, ("resonance", "k"): 0.03,
+    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.2, ("resonance", "k"): 0.08,
     ("delay", "tau"): 0.5, ("actuator_lag", "T"): 0.2, ("gain", "factor"): 0.02,
     ("friction", "r_c"): 0.3, ("friction", "r_v"): None,
 }
-"""Relative tolerance per (cause, parameter), derived from what the data determine: the course's own
-diagnosis on the Sect. II protocol (:func:`tolerance_study` on ``study_ids(6)``: 6 variants per cause,
-each rig with its drawn effect, deviations and noise; 30 diagnoses, every cause named right). With
-``rms`` the RMS relative error against the truth (bias from the deviations included) over the n = 6
-draws and ``sigma95 = rms sqrt(n / chi2_0.05(n))`` its 95 % upper confidence bound, the tolerance is
-``3 sigma95`` rounded up to one significant digit:
+"""Relative tolerance per (cause, parameter), derived from what the data determine, estimated by two
+methods over drawn rigs (each rig with its drawn effect, deviations and noise):
 
-========================= ========= ========= ======= =========
-parameter                 rms       sigma95   3 sig.  tolerance
-========================= ========= ========= ======= =========
-resonance omega           0.00056   0.0011    0.0032  0.004
-resonance damping         0.014     0.028     0.083   0.09
-resonance k               0.0049    0.0094    0.028   0.03
-delay tau                 0.081     0.16      0.47    0.5
-actuator_lag T            0.032     0.062     0.19    0.2
-gain factor               0.0031    0.0059    0.018   0.02
-friction r_c              0.042     0.081     0.24    0.3
-friction r_v              0.77      1.5       4.4     not judged
-========================= ========= ========= ======= =========
+* the course's own diagnosis on the Sect. II protocol (:func:`tolerance_study` on ``study_ids(6)``:
+  6 rigs per input cause, 30 diagnoses, every cause named right);
+* the exercise's own method (the solution notebook: lock-in ratios fitted by E(j omega), friction
+  and gain fitted to the long step) on 6 rigs per cause (ids ``acc<i>``, 30 verdicts, every cause
+  named right).
+
+For each method, with ``rms`` the RMS relative error against the truth (the bias from the rig's
+parameter deviations included) over its n draws and ``sigma95 = rms sqrt(n / chi2_0.05(n))`` the 95 %
+upper confidence bound of the error's spread, the tolerance is ``3 sigma95`` of the worse method,
+rounded up to one significant digit:
+
+========================= ===================== ===================== =========
+parameter                 course: rms, 3 sig95  exercise: rms, 3 sig95 tolerance
+========================= ===================== ===================== =========
+resonance omega           0.00056, 0.0032       0.0020, 0.012          0.02
+resonance damping         0.014, 0.083          0.024, 0.14            0.2
+resonance k               0.0049, 0.028         0.013, 0.076           0.08
+delay tau                 0.081, 0.47           0.0049, 0.028          0.5
+actuator_lag T            0.032, 0.19           0.035, 0.20            0.2
+gain factor               0.0031, 0.018         0.0024, 0.014          0.02
+friction r_c              0.042, 0.24           0.029, 0.17            0.3
+friction r_v              0.77, 4.4             0.36, 2.0              not judged
+========================= ===================== ===================== =========
 
 ``None``: the data do not determine the parameter (the course's diagnosis missed r_v by -76 % and
-+166 % on two of the six rigs), so it is not judged. A short delay is poorly determined by the Sect. II
-protocol (errors up to 13 %), a resonance's frequency very well (0.13 % at most)."""
++166 % on two of its six rigs), so it is not judged. The course's output-error fit pins a resonance
+down better than the lock-in method, the lock-in method a delay (errors up to 13 % for the course's
+fit of short delays on the Sect. II protocol)."""
 
 MAX_SAMPLES = 400_000
 """Largest record the mystery rig makes (a longer one would only make the grader and the student
@@ -306,7 +312,8 @@ def check_detective(student: str | None, answer) -> Feedback:
     returning it) for the student's mystery rig.
 
     The cause must be the hidden one; each parameter must lie within :data:`TOLERANCE` (relative) of
-    the truth (a parameter whose tolerance is None only has to be a positive number). Parameters in SI units, named as the CONTRACT's diagnosis names them (resonance:
+    the truth (a parameter whose tolerance is None only has to be a positive number). Parameters in
+    SI units, named as the CONTRACT's diagnosis names them (resonance:
     omega [rad/s], damping, k; delay: tau [s]; actuator_lag: T [s]; gain: factor; friction: r_c
     [N m], r_v [N m s/rad]; none: {}).
     """
