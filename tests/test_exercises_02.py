@@ -164,6 +164,8 @@ def test_delay_vs_lag_rejects_impossible_experiments_fast():
     assert "at most 20000" in str(dl.check_experiment({**good, "sample_time": 2e-5}, "alice"))
     assert "NotImplementedError" in str(dl.check_experiment(_raise, "alice"))
     assert 'return a dict {"experiment"' in str(dl.check_experiment(lambda: ("sine", 100), "alice"))
+    with pytest.raises(ValueError, match="above your budget"):
+        dl.diagnosed_causes({**good, "amplitude": 10.5}, "alice")
 
 
 @pytest.mark.slow

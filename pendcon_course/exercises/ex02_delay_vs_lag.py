@@ -16,6 +16,8 @@ where omega tau is near 1 (about 200 rad/s), while the hanging pendulum's respon
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..identification.frequency import lockin
@@ -24,7 +26,7 @@ from ..refrig import Effect, ReferenceRig
 from .checks import Feedback, call
 from .variant import rng as variant_rng
 
-__all__ = ["EXERCISE", "TAU", "budget", "record_on", "check_experiment", "KINDS"]
+__all__ = ["EXERCISE", "TAU", "budget", "record_on", "diagnosed_causes", "check_experiment", "KINDS"]
 
 EXERCISE = "ex02_delay_vs_lag"
 TAU = 0.005
@@ -55,6 +57,31 @@ def record_on(experiment: dict, effect: Effect, student: str | None = None):
     rig = ReferenceRig(seed=b["seed"], effect=effect, deviations=b["deviations"])
     kw = {k: float(experiment[k]) for k in KINDS[experiment["experiment"]]}
     return getattr(rig, experiment["experiment"])(**kw)
+
+
+@lru_cache(maxsize=16)
+def _diagnosed(items: tuple, student: str | None):
+    from ..identification import diagnose
+    exp = dict(items)
+    out = {}
+    for eff in (Effect("delay", {"tau": TAU}), Effect("actuator_lag", {"T": TAU})):
+        rec = record_on(exp, eff, student)
+        out[eff.cause] = (diagnose([rec]).cause, rec)
+    return out
+
+
+def diagnosed_causes(experiment: dict, student: str | None = None) -> dict:
+    """``{"delay": cause, "actuator_lag": cause}``: what the course's diagnosis names the record of
+    ``experiment`` on the student's delay rig and on their lag rig (cached: the rigs and their noise
+    are the student's, so the same experiment gives the same answer; a student may try designs with
+    it before handing one in)."""
+    b = budget(student)
+    fb = Feedback("experiment")
+    if _validate(fb, experiment, b) is not None:
+        raise ValueError("; ".join(fb.messages))
+    key = tuple(sorted((k, experiment[k] if k == "experiment" else float(experiment[k]))
+                       for k in ("experiment", *KINDS[experiment["experiment"]])))
+    return {k: v[0] for k, v in _diagnosed(key, student).items()}
 
 
 def _validate(fb, exp, b):
@@ -92,18 +119,15 @@ def _validate(fb, exp, b):
 def check_experiment(func, student: str | None = None) -> Feedback:
     """``func() -> experiment dict`` (see :data:`KINDS`): does the course's diagnosis, run on the
     experiment alone, name a 5 ms delay ``delay`` and a 5 ms lag ``actuator_lag``?"""
-    from ..identification import diagnose
     fb = Feedback("an experiment that separates a delay from a lag")
     b = budget(student)
     exp, err = call(fb, func) if callable(func) else (func, None)
     if err is not None or _validate(fb, exp, b) is not None:
         return fb
     kind = exp["experiment"]
-    got = {}
-    for eff, want in ((Effect("delay", {"tau": TAU}), "delay"), (Effect("actuator_lag", {"T": TAU}),
-                                                                 "actuator_lag")):
-        rec = record_on(exp, eff, student)
-        got[want] = (diagnose([rec]).cause, rec)
+    key = tuple(sorted((k, exp[k] if k == "experiment" else float(exp[k]))
+                       for k in ("experiment", *KINDS[kind])))
+    got = _diagnosed(key, student)
     if got["delay"][0] == "delay" and got["actuator_lag"][0] == "actuator_lag":
         return fb.note(f"the diagnosis of your {kind} names the delay rig 'delay' and the lag rig "
                        "'actuator_lag'")
