@@ -49,8 +49,9 @@ def test_every_course_notebook_01_04_has_two_exercises():
 
 
 @pytest.mark.parametrize("path", _slow_marked(MINE), ids=os.path.basename)
-@pytest.mark.parametrize("student", ["alice", "bob", "x9"])
-def test_solutions_pass(path, student):
+@pytest.mark.parametrize("student", ["alice", "bob", "x9", ""])   # "": the default id, as nbgrader runs it
+def test_solutions_pass(path, student, monkeypatch):
+    monkeypatch.delenv("JUPYTERHUB_USER", raising=False)
     shown = _run(path, student)
     assert shown and all(fb.passed for fb in shown), shown
 
