@@ -49,8 +49,9 @@ def test_every_course_notebook_01_04_has_two_exercises():
 
 
 @pytest.mark.parametrize("path", _slow_marked(MINE), ids=os.path.basename)
-@pytest.mark.parametrize("student", ["alice", "bob", "x9"])
-def test_solutions_pass(path, student):
+@pytest.mark.parametrize("student", ["alice", "bob", "x9", ""])   # "": the default id, as nbgrader runs it
+def test_solutions_pass(path, student, monkeypatch):
+    monkeypatch.delenv("JUPYTERHUB_USER", raising=False)
     shown = _run(path, student)
     assert shown and all(fb.passed for fb in shown), shown
 
@@ -74,7 +75,8 @@ def test_nbgrader_metadata_and_a_free_text_answer(path):
     for c in nb.cells:
         if c.cell_type == "code" and "BEGIN SOLUTION" in c.source:
             assert c.metadata["nbgrader"]["solution"], c.source[:60]
-    text = [c for c in nb.cells if c.cell_type == "markdown" and c.metadata.get("nbgrader", {}).get("solution")]
+    text = [c for c in nb.cells
+            if c.cell_type == "markdown" and c.metadata.get("nbgrader", {}).get("solution")]
     assert text and all("Rubric" in c.source for c in text)
     if any("STUDENT_ID" in c.source for c in nb.cells):
         first = next(c for c in nb.cells if c.cell_type == "code")

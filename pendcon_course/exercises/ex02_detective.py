@@ -21,8 +21,8 @@ Graders:
   within :data:`TOLERANCE`, which is derived from what the data determine: three times the RMS
   relative error (bias from the rig's deviations included) of the course's own diagnosis,
   :func:`pendcon_course.identification.diagnose`, on the course's Sect. II protocol over drawn
-  variants and noise (:func:`tolerance_study` reproduces the numbers; ``docs`` of the study in its
-  docstring).
+  variants and noise (:func:`tolerance_study` reproduces the numbers; the study's result is in
+  :data:`TOLERANCE`'s docstring).
 """
 from __future__ import annotations
 
@@ -32,7 +32,6 @@ import numpy as np
 
 from ..dataio import Record
 from ..identification.comparison import simulate_record
-from ..identification.frequency import lockin
 from ..parameters import NOMINAL
 from ..plant import Plant
 from ..refrig import EFFECT_RANGES, Effect, ReferenceRig
@@ -48,8 +47,7 @@ CAUSES = ("resonance", "delay", "actuator_lag", "gain", "friction", "none")
 """The causes a variant is drawn from, with equal probability."""
 
 RANGES = {
-    "resonance": {"omega": EFFECT_RANGES["resonance"]["omega"], "damping": EFFECT_RANGES["resonance"]["damping"],
-                  "k": EFFECT_RANGES["resonance"]["k"]},
+    "resonance": dict(EFFECT_RANGES["resonance"]),
     "delay": {"tau": EFFECT_RANGES["delay"]["tau"]},
     "actuator_lag": {"T": EFFECT_RANGES["actuator_lag"]["T"]},
     "gain": {"factor": ((0.70, 0.88), (1.12, 1.30))},
@@ -63,12 +61,41 @@ DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_ps
 course rig's :data:`~pendcon_course.refrig.DEFAULT_DEVIATIONS`)."""
 
 TOLERANCE = {
-    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.3, ("resonance", "k"): 0.2,
-    ("delay", "tau"): 0.05, ("actuator_lag", "T"): 0.05, ("gain", "factor"): 0.03,
-    ("friction", "r_c"): 0.3, ("friction", "r_v"): 0.5,
+    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.2, ("resonance", "k"): 0.08,
+    ("delay", "tau"): 0.5, ("actuator_lag", "T"): 0.2, ("gain", "factor"): 0.02,
+    ("friction", "r_c"): 0.3, ("friction", "r_v"): None,
 }
-"""Relative tolerance per (cause, parameter): 3 x the RMS relative error of the course's diagnosis
-on the Sect. II protocol (see :func:`tolerance_study`), rounded up to one significant digit."""
+"""Relative tolerance per (cause, parameter), derived from what the data determine, estimated by two
+methods over drawn rigs (each rig with its drawn effect, deviations and noise):
+
+* the course's own diagnosis on the Sect. II protocol (:func:`tolerance_study` on ``study_ids(6)``:
+  6 rigs per input cause, 30 diagnoses, every cause named right);
+* the exercise's own method (the solution notebook: lock-in ratios fitted by E(j omega), friction
+  and gain fitted to the long step) on 6 rigs per cause (ids ``acc<i>``, 30 verdicts, every cause
+  named right).
+
+For each method, with ``rms`` the RMS relative error against the truth (the bias from the rig's
+parameter deviations included) over its n draws and ``sigma95 = rms sqrt(n / chi2_0.05(n))`` the 95 %
+upper confidence bound of the error's spread, the tolerance is ``3 sigma95`` of the worse method,
+rounded up to one significant digit:
+
+========================= ===================== ===================== =========
+parameter                 course: rms, 3 sig95  exercise: rms, 3 sig95 tolerance
+========================= ===================== ===================== =========
+resonance omega           0.00056, 0.0032       0.0020, 0.012          0.02
+resonance damping         0.014, 0.083          0.024, 0.14            0.2
+resonance k               0.0049, 0.028         0.013, 0.076           0.08
+delay tau                 0.081, 0.47           0.0049, 0.028          0.5
+actuator_lag T            0.032, 0.19           0.035, 0.20            0.2
+gain factor               0.0031, 0.018         0.0024, 0.014          0.02
+friction r_c              0.042, 0.24           0.029, 0.17            0.3
+friction r_v              0.77, 4.4             0.36, 2.0              not judged
+========================= ===================== ===================== =========
+
+``None``: the data do not determine the parameter (the course's diagnosis missed r_v by -76 % and
++166 % on two of its six rigs), so it is not judged. The course's output-error fit pins a resonance
+down better than the lock-in method, the lock-in method a delay (errors up to 13 % for the course's
+fit of short delays on the Sect. II protocol)."""
 
 MAX_SAMPLES = 400_000
 """Largest record the mystery rig makes (a longer one would only make the grader and the student
@@ -106,7 +133,11 @@ class MysteryRig:
 
         def guard(kind, fn):
             def run(*args, sample_time, duration=None, **kw):
-                amp = kw.get("amplitude", args[0] if args and kind != "open_loop" else None)
+                if kind == "open_loop":
+                    u = np.asarray(args[0] if args else kw["u"], dtype=float)
+                    amp = float(np.max(np.abs(u))) if u.size else 0.0
+                else:
+                    amp = kw.get("amplitude", args[0] if args else None)
                 if amp is not None and abs(amp) > u_max:
                     raise ValueError(f"{kind}: amplitude {amp} V is beyond the amplifier limit "
                                      f"+-{u_max} V")
@@ -260,14 +291,17 @@ _HINT = {
 }
 
 
+_UNIT_SLIPS = ((1e3, "looks like it is in ms instead of s"),
+               (2 * np.pi, "is 2 pi too large: the parameters are angular frequencies in rad/s"),
+               (1 / (2 * np.pi), "looks like it is in Hz instead of rad/s"))
+
+
 def _units_hint(cause, name, got, true):
+    """A hint when ``got`` is ``true`` times a typical unit slip (ms, 2 pi), else None."""
     r = got / true if true else np.inf
-    for factor, text in ((1e3, "in ms instead of s"), (2 * np.pi, "in rad/s where Hz... or the other "
-                                                                  "way: omega is in rad/s"),
-                         (1 / (2 * np.pi), "in Hz instead of rad/s"), (1e-3, "in ks?")):
+    for factor, text in _UNIT_SLIPS:
         if np.isclose(r, factor, rtol=0.1):
-            return f"{name} looks like it is {text}" if factor != 2 * np.pi else (
-                f"{name} is 2 pi too large: give the angular frequency in rad/s, not 2 pi times it")
+            return f"{name} {text}"
     if cause == "resonance" and name == "k" and np.isclose(got, true + 1, rtol=0.05):
         return "k is the k_I of eq. (2.3): the numerator's s^2 coefficient is 1 + k"
     return None
@@ -278,7 +312,8 @@ def check_detective(student: str | None, answer) -> Feedback:
     returning it) for the student's mystery rig.
 
     The cause must be the hidden one; each parameter must lie within :data:`TOLERANCE` (relative) of
-    the truth. Parameters in SI units, named as the CONTRACT's diagnosis names them (resonance:
+    the truth (a parameter whose tolerance is None only has to be a positive number). Parameters in
+    SI units, named as the CONTRACT's diagnosis names them (resonance:
     omega [rad/s], damping, k; delay: tau [s]; actuator_lag: T [s]; gain: factor; friction: r_c
     [N m], r_v [N m s/rad]; none: {}).
     """
@@ -313,6 +348,10 @@ def check_detective(student: str | None, answer) -> Feedback:
             got = float(pars[name])
         except (TypeError, ValueError):
             return fb.fail(f"{name} must be a number, got {pars[name]!r}")
+        if tol is None:
+            if not (np.isfinite(got) and got > 0):
+                fb.fail(f"{name} must be a positive number")
+            continue
         if abs(got - true) <= tol * abs(true):
             continue
         hint = _units_hint(cause, name, got, true)
@@ -321,8 +360,11 @@ def check_detective(student: str | None, answer) -> Feedback:
                                (": too large" if got > true else ": too small")
                                + "; sharpen the experiment where the effect shows most"))
     if fb.passed:
-        fb.note(f"the cause is right and every parameter within the tolerance the course's own "
-                f"diagnosis achieves ({', '.join(f'{n} {100 * TOLERANCE[(cause, n)]:.0f} %' for n in sorted(want))})")
+        judged = [n for n in sorted(want) if TOLERANCE[(cause, n)] is not None]
+        fb.note("the cause is right and every parameter within what the data determine ("
+                + ", ".join(f"{n} {100 * TOLERANCE[(cause, n)]:.2g} %" for n in judged) + ")"
+                + "".join(f"; {n} is not judged: the course's own diagnosis cannot pin it down on such "
+                          "data" for n in sorted(want) if n not in judged))
     return fb
 
 
@@ -365,11 +407,3 @@ def tolerance_study(ids, out=None):
         if out is not None:
             out(f"{sid} {eff.cause} {eff.parameters} -> {d.cause} {d.parameters}")
     return errors, wrong
-
-
-__doc__ += """
-Tolerance study
----------------
-``tolerance_study(study_ids(6))`` (the course's diagnosis, Sect. II protocol, 6 variants per cause):
-see ``TOLERANCE`` for the resulting numbers.
-"""
