@@ -8,7 +8,7 @@ import pytest
 from pendcon_course import rigs
 from pendcon_course.calibration import base_from_named, calibrate, foreign
 from pendcon_course.calibration.base import named_start
-from pendcon_course.calibration.calibrate import held_out_fit
+from pendcon_course.calibration.fitting import held_out_fit
 from pendcon_course.logimport import import_log
 
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -16,7 +16,7 @@ import pytest
 from pendcon_course import dataio, rigs
 from pendcon_course.calibration import CalibrationError, base_from_named, calibrate
 from pendcon_course.calibration.base import named_start
-from pendcon_course.calibration.calibrate import held_out_fit
+from pendcon_course.calibration.fitting import held_out_fit
 from pendcon_course.calibration.command import fitted_parameters
 from pendcon_course.parameters import COURSE
 from tests.calibration_helpers import covered, make_draw, truth_base

@@ -53,7 +53,7 @@ def run(args) -> int:
     from .. import dataio, rigs
     from ..dataio import DataError
     from .base import DESCRIPTION, UNITS, CalibrationError
-    from .calibrate import calibrate
+    from .fitting import calibrate
 
     records = [dataio.load(f) for f in args.files]
     profile = rigs.active()
