@@ -186,9 +186,9 @@ def calibrate(records, start) -> Calibration:
     named, reps = named_from_base(st, base)
     q = hw[0] / np.sqrt(max(ref.cov[0, 0], 1e-300))
     intervals.update(named_intervals(st, base_t, fitted_names, ref.cov, q, reps))
-    for key in ("r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v"):
-        if named[key] < 0:            # a profile cannot hold a negative friction: say so
-            named[key] = 0.0
+    clipped = [key for key in ("r_phi_c", "r_phi_v", "r_psi_c", "r_psi_v") if named[key] < 0]
+    for key in clipped:               # a profile cannot hold a negative friction: written as 0, said so
+        named[key] = 0.0
     held = shooting.build_segments(cal, held_out=True, offsets=offsets)
     before = held_out_fits(cal, _theta(base_start), (st["offset_phi"], st["offset_delta"]), held)
     after = held_out_fits(cal, ref.theta, ref.offsets, held, ref.tau)
@@ -205,6 +205,9 @@ def calibrate(records, start) -> Calibration:
                          n_held_out=int(held.starts.size), iterations=ref.iterations,
                          input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)})
     result.evidence = evidence(result)
+    if clipped:
+        result.evidence += (" Fitted slightly negative (within their intervals of zero) and written as 0: "
+                            + ", ".join(clipped) + ".")
     return result
 
 
