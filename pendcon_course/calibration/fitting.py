@@ -206,7 +206,7 @@ def calibrate(records, start) -> Calibration:
                          input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)})
     result.evidence = evidence(result)
     if clipped:
-        result.evidence += (" Fitted slightly negative (within their intervals of zero) and written as 0: "
+        result.evidence += (" Fitted below zero (their intervals say how far) and written as 0 in the profile: "
                             + ", ".join(clipped) + ".")
     return result
 
