@@ -1,4 +1,5 @@
-"""The course's command line: ``python -m pendcon_course simulate|diagnose|report|rig|import|...``
+"""The course's command line: ``python -m pendcon_course simulate|diagnose|facts|report|rig|import|...``
+(and ``rig-emulator``, ``rig-conformance`` for the rig adapter)
 (reference: ``docs/reference.md``).
 
 Every command takes ``--rig FILE`` (a rig profile, :mod:`pendcon_course.rigs`); without it the
@@ -43,11 +44,13 @@ def build_parser() -> argparse.ArgumentParser:
         return _add(name, parents=[rig_opt], **kw)
 
     sub.add_parser = add_parser
-    s = sub.add_parser("simulate", help="drive the model with a data file's t,u columns",
-                       description="Drive the model with the t,u columns of IN (zero-order hold at its "
-                                   "sample_time) from rest at IN's equilibrium; write OUT in the CONTRACT "
-                                   "format (same metadata, columns t,u,phi,delta), noise-free, no "
-                                   "quantisation.")
+    s = sub.add_parser("simulate", help="drive the model with a data file's t,u (and u2) columns",
+                       description="Drive the model with the t,u (and u2) columns of IN (zero-order hold at "
+                                   "its sample_time) from rest at IN's equilibrium, or from its measured start "
+                                   "('# start: measured': angles from the first sample, rates from a quadratic "
+                                   "fit over the first 20 ms); write OUT in the course's data format (same "
+                                   "metadata, columns t,u,phi,delta as the encoders read them, offsets "
+                                   "included), noise-free, no quantisation.")
     s.add_argument("input", metavar="IN.csv")
     s.add_argument("-o", "--output", metavar="OUT.csv", required=True)
     s.add_argument("--model", choices=("nominal", "extended"), default="nominal",
@@ -66,9 +69,17 @@ def build_parser() -> argparse.ArgumentParser:
                                    "evaluation; writes summary.json, controllers.json, plant.json and the "
                                    "figures (PNG).")
     r.add_argument("--out", default="report", metavar="DIR", help="output folder (default: report/)")
+    f = sub.add_parser("facts", help="check every claim of the paper on a rig, one by one",
+                       description="Check every claim of the paper on the rig (default: the active rig), one "
+                                   "by one: the claim, whether it holds, and the numbers that decide it. "
+                                   "Designs at the course's documented defaults; about 15-25 s.")
+    f.add_argument("--json", action="store_true",
+                   help='print exactly one JSON object: {"rig": name, "facts": [{"id", "claim", "holds", '
+                        '"numbers", "definition"}, ...]}')
     e = sub.add_parser("rig-emulator", help="serve the simulated rig over the wire protocol (loopback)",
                        description="Run the simulated rig behind the binary wire protocol of "
-                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only).")
+                                   "docs/rig-protocol.md on 127.0.0.1:PORT (loopback only). It is a "
+                                   "device that stays powered: its latches survive reconnections.")
     e.add_argument("--port", type=_port, required=True, help="TCP port 1-65535 on 127.0.0.1")
     e.add_argument("--realtime", action="store_true", help="pace the simulation to real time")
     e.add_argument("--seed", type=int, default=None, help="seed of the simulated rig's noise and effects")
@@ -96,6 +107,16 @@ def build_parser() -> argparse.ArgumentParser:
                     "records (open or closed loop, any start): the inertia, gravity and coupling terms, "
                     "rotor inertias, friction of both joints, the torque constant and the encoder "
                     "offsets; judged on held-out segments; writes a rig profile (docs/your-rig.md)."))
+    c = sub.add_parser("rig-conformance", help="check a rig device against the wire protocol",
+                       description="Run every check of docs/rig-protocol.md against the device at URL "
+                                   "(socket://127.0.0.1:PORT for the emulator or a TCP bridge, or a "
+                                   "serial port) and report each with its section. It moves the "
+                                   "pendulum (small voltages, short experiments): it must be free "
+                                   "to move. Exit 0 all passed, 1 a check failed, 2 no connection.")
+    c.add_argument("url", metavar="URL", help="socket://HOST:PORT or a serial port (/dev/ttyACM0, COM3)")
+    c.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    c.add_argument("--baudrate", type=int, default=921600, help="serial baud rate (default 921600)")
+    c.add_argument("--check", action="append", metavar="NAME", help="run only this check (repeatable)")
     return p
 
 
@@ -154,6 +175,24 @@ def _report(args) -> int:
     paths = run_report(args.out)
     for pth in paths:
         print(os.path.relpath(pth))
+    return 0
+
+
+def _facts(args) -> int:
+    import time
+
+    from . import facts, rigs
+
+    profile = rigs.active()  # --rig FILE (exported as $PENDCON_RIG by main), or the course's own rig
+    name, params = profile.name, profile.parameters
+
+    t0 = time.perf_counter()
+    table = facts.check_all(params)
+    secs = time.perf_counter() - t0
+    if args.json:
+        sys.stdout.write(json.dumps(facts.facts_json(table, name, seconds=secs), allow_nan=False) + "\n")
+    else:
+        sys.stdout.write(facts.facts_text(table, name) + f"\n({secs:.1f} s)\n")
     return 0
 
 
@@ -230,13 +269,19 @@ def _select_rig(rig_file, argv) -> int | None:
                           env={**os.environ, "PENDCON_RIG": wanted}).returncode
 
 
+def _rig_conformance(args) -> int:
+    from .rig.conformance.command import main as conformance
+
+    return conformance(args.url, args.json, args.baudrate, args.check)
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
-    handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report,
-               "rig-emulator": _rig_emulator, "rig": _rig, "import": _import,
-               "calibrate": _calibrate}[args.command]
+    handler = {"simulate": _simulate, "diagnose": _diagnose, "report": _report, "facts": _facts,
+               "rig-emulator": _rig_emulator, "rig-conformance": _rig_conformance, "rig": _rig,
+               "import": _import, "calibrate": _calibrate}[args.command]
     try:
         status = _select_rig(getattr(args, "rig", None), argv)
         if status is not None:
