@@ -15,8 +15,9 @@ the column (``-tau1*2.5`` yes, ``tau1*tau1`` no). ``t``, ``u`` and ``phi`` are r
 
 The time column may be non-uniform. The uniform grid starts at the first time stamp (shifted to 0) with
 step ``--sample-time`` (default: the median step of the log). Measured signals (phi, delta, psi, z, i)
-are interpolated linearly; inputs (u, u2, d) are zero-order held, as the rig held them: the value at a
-grid point is the last logged input at or before it. The jitter found (the largest and the rms relative
+are interpolated linearly; inputs (u, u2, d) are zero-order held, as the rig held them: a grid row
+takes the logged command in force at the middle of its sample interval (the one that covers most of
+it), so jittered stamps do not delay the inputs. The jitter found (the largest and the rms relative
 deviation of the log's steps from the grid step) and the mapping are written into the metadata.
 
 Refused, with one line naming the file, the log line and what is wrong (exit status 2): a map naming a
@@ -202,9 +203,16 @@ def _numbers(path, cols, column, linenos):
     return out
 
 
-def _zoh(t_log, values, grid):
-    """The last logged value at or before each grid time (the first one before the first stamp)."""
-    idx = np.searchsorted(t_log, grid + 1e-12 * max(1.0, abs(t_log[-1])), side="right") - 1
+def _zoh(t_log, values, grid, ts):
+    """The input the rig applied over each grid interval [g, g + ts): the command held at its middle.
+
+    The rig held each logged command from its time stamp until the next one. A grid row's value is
+    held for one sample in the course's format, so it takes the command in force at the middle of its
+    interval, g + ts/2: the one that covers most of it. (The command at g itself would delay every
+    input by half a sample on average when the log's stamps are jittered.)
+    """
+    mid = grid + 0.5 * ts
+    idx = np.searchsorted(t_log, mid + 1e-12 * max(1.0, abs(t_log[-1])), side="right") - 1
     return values[np.clip(idx, 0, None)]
 
 
@@ -255,7 +263,7 @@ def import_log(path, maps: list[str], sample_time: float | None = None, experime
     if "delta" not in values:
         values["delta"] = values["psi"] - values["phi"]
     for name, v in values.items():
-        columns[name] = _zoh(rel, v, grid) if name in INPUTS else np.interp(grid, rel, v)
+        columns[name] = _zoh(rel, v, grid, ts) if name in INPUTS else np.interp(grid, rel, v)
     jitter = (dt - ts) / ts
     meta = {"pendcon-data": dataio.FORMAT_VERSION, "experiment": experiment, "equilibrium": equilibrium,
             "sample_time": ts, "start": start,

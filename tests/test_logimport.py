@@ -43,9 +43,9 @@ def test_roundtrip_of_a_jittered_foreign_log(tmp_path):
     h = np.max(np.diff(t))
     assert np.max(np.abs(rec.phi - phi(tt))) <= 0.1 * 9.0 * h ** 2 / 8 + 1e-9
     assert np.max(np.abs(rec.delta - delta(tt))) <= 0.05 * 25.0 * h ** 2 / 8 + 1e-9
-    # zero-order hold, checked sample by sample: the last command logged at or before each grid time
+    # zero-order hold, checked sample by sample: the command in force at the middle of each interval
     rel = t - t[0]
-    want = np.array([u[np.nonzero(rel <= g + 1e-12)[0][-1]] for g in grid])
+    want = np.array([u[np.nonzero(rel <= g + ts / 2 + 1e-12)[0][-1]] for g in grid])
     assert np.array_equal(rec.u, want)
     steps = (np.diff(t) - ts) / ts
     assert rec.meta["import_jitter_max"] == pytest.approx(np.max(np.abs(steps)))
@@ -72,8 +72,8 @@ def test_cli_import_writes_a_file_the_loader_accepts(tmp_path):
 def test_second_torque_column_is_held_like_the_first(tmp_path):
     path = _log(tmp_path, ["0,0,0,0", "0.011,0,0,1", "0.019,0,0,2", "0.031,0,0,3"])
     rec = import_log(path, ["t=t", "phi=x", "delta=y", "u=v", "u2=-0.5*v"], sample_time=0.01)
-    # grid 0, .01, .02, .03: the last logged command at or before each is v = 0, 0, 2, 2
-    assert np.array_equal(rec.columns["u2"], [0.0, 0.0, -1.0, -1.0])
+    # grid intervals centred on .005, .015, .025, .035: the command in force there is v = 0, 1, 2, 3
+    assert np.array_equal(rec.columns["u2"], [0.0, -0.5, -1.0, -1.5])
 
 
 def test_affine_maps():
