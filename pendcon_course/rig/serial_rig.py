@@ -185,7 +185,10 @@ class SerialRig(Rig):
                     s = P.unpack_sample(f.payload)
                 except P.ProtocolError:
                     return
-                self._last, self._last_wall = s, now
+                # the newest measurement is the one with the newest device tick: a SAMPLE that arrives
+                # late (answering a RESEND after the experiment ended) must not pose as the newest
+                if self._last is None or ((s.tick - self._last.tick) & 0xFFFFFFFF) < 0x80000000:
+                    self._last, self._last_wall = s, now
                 if s.k >= 0:
                     self._samples[s.k] = s
                     if self._on_sample is not None:
