@@ -202,13 +202,13 @@ RAW_WIDGET_JS = """() => {
 EXPLORERS_JS = """() => {
   const nb = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook');
   return Array.from(nb.querySelectorAll('.jp-OutputArea-output img.widget-image'))
-    .filter(img => img.closest('.jp-OutputArea-output').querySelector('.widget-slider, .widget-hslider')).length;
+    .filter(img => img.offsetParent !== null && img.closest('.jp-OutputArea-output').querySelector('.widget-slider, .widget-hslider')).length;
 }"""
 
 ARM_SLIDE_JS = """([index, timeout]) => {
   const nb = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook');
   const imgs = Array.from(nb.querySelectorAll('.jp-OutputArea-output img.widget-image'))
-    .filter(img => img.closest('.jp-OutputArea-output').querySelector('.widget-slider, .widget-hslider'));
+    .filter(img => img.offsetParent !== null && img.closest('.jp-OutputArea-output').querySelector('.widget-slider, .widget-hslider'));
   const img = imgs[index];
   const box = img.closest('.jp-OutputArea-output');
   const slider = box.querySelector('.widget-slider, .widget-hslider');
@@ -336,7 +336,14 @@ class NotebookPage:
         return self.explorers()
 
     def explorer_box(self, index: int):
-        return self.page.locator(".jp-OutputArea-output:has(img.widget-image):has(.widget-slider)").nth(index)
+        """A locator of explorer ``index``'s output (the same choice as :data:`EXPLORERS_JS`)."""
+        self.page.evaluate(f"""() => {{
+            const nb = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook');
+            const imgs = Array.from(nb.querySelectorAll('.jp-OutputArea-output img.widget-image'))
+              .filter(img => img.offsetParent !== null && img.closest('.jp-OutputArea-output').querySelector('.widget-slider, .widget-hslider'));
+            document.querySelectorAll('[data-pendcon-explorer]').forEach(e => e.removeAttribute('data-pendcon-explorer'));
+            imgs[{int(index)}].closest('.jp-OutputArea-output').setAttribute('data-pendcon-explorer', '{int(index)}'); }}""")
+        return self.page.locator(f'[data-pendcon-explorer="{int(index)}"]')
 
     def slide(self, index: int, key: str = "ArrowRight", timeout_ms: float = 30_000) -> dict:
         """Move explorer ``index``'s first slider one step with a real key press; see
@@ -349,7 +356,7 @@ class NotebookPage:
 
     def screenshot_explorer(self, index: int, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        self.explorer_box(index).screenshot(path=str(path))
+        self.explorer_box(index).screenshot(path=str(path), timeout=60_000)
 
     def text(self) -> str:
         return self.page.evaluate(
