@@ -144,7 +144,8 @@ class Lab:
         return f"http://127.0.0.1:{self.port}/api/{what}?token={self.token}"
 
     def url(self, path: str) -> str:
-        return f"http://127.0.0.1:{self.port}/lab/tree/{path}?token={self.token}"
+        # reset: a fresh workspace, so the tabs of notebooks opened before are not restored
+        return f"http://127.0.0.1:{self.port}/lab/tree/{path}?token={self.token}&reset"
 
     def work(self, folder: str, name: str) -> str:
         """The lab path of the working copy of ``folder/name``."""

@@ -106,16 +106,17 @@ def test_notebook_runs_in_the_browser_and_its_explorers_respond(lab, browser, na
             nb.wait_idle(120_000)
             nb.screenshot_explorer(i, SHOTS / f"{stem}_explorer{i}_after.png")
         assert nb.errors() == [], f"{name}: error output after moving the sliders"
-        button = nb.page.locator(".jp-Notebook button", has_text="run D-K iteration")
+        current = ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook"
+        button = nb.page.locator(f"{current} button", has_text="run D-K iteration")
         if button.count():
             # the D-K button shows each iteration while the iteration is still running
             button.first.click()
             nb.page.wait_for_function(
-                "() => document.querySelector('.jp-Notebook').innerText.includes('D-K iteration 1:')",
+                f"() => document.querySelector('{current}').innerText.includes('D-K iteration 1:')",
                 timeout=120_000)
-            still = nb.page.locator(".jp-Notebook button", has_text="D-K iteration running").count()
+            still = nb.page.locator(f"{current} button", has_text="D-K iteration running").count()
             nb.page.wait_for_function(
-                "() => document.querySelector('.jp-Notebook').innerText.includes('done: peak mu')",
+                f"() => document.querySelector('{current}').innerText.includes('done: peak mu')",
                 timeout=300_000)
             assert still, f"{name}: the first D-K iteration appeared only after the run ended"
             nb.wait_idle(120_000)
