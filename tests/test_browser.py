@@ -29,6 +29,8 @@ NOTEBOOKS = sorted(p.name for p in (REPO / "notebooks").glob("*.ipynb"))
 MIN_EXPLORERS = {"03_pole_placement.ipynb": 1, "04_lq_h2.ipynb": 2, "05_hinf.ipynb": 1, "06_mu.ipynb": 1,
                  "07_spring.ipynb": 1}
 """Explorers (figure + sliders) each notebook must show at least (others: any number)."""
+DK_BUTTON = {"06_mu.ipynb"}
+"""Notebooks that must have the D-K button."""
 SHOTS = Path(os.environ.get("PENDCON_SHOTS") or tempfile.mkdtemp(prefix="pendcon-shots-"))
 
 _missing = browser_missing()
@@ -108,17 +110,17 @@ def test_notebook_runs_in_the_browser_and_its_explorers_respond(lab, browser, na
         assert nb.errors() == [], f"{name}: error output after moving the sliders"
         current = ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook"
         button = nb.page.locator(f"{current} button", has_text="run D-K iteration")
+        assert button.count() or name not in DK_BUTTON, f"{name}: no D-K button"
         if button.count():
             # the D-K button shows each iteration while the iteration is still running
             button.first.click()
+            # one moment at which the button still says "running" and the explorer's log already
+            # shows iteration 1 (the notebook's own D-K cell above prints the same words: not used)
+            box = f"document.querySelector('{current}').querySelector('.jp-OutputArea-output:has(button.widget-button)')"
             nb.page.wait_for_function(
-                f"() => document.querySelector('{current}').innerText.includes('D-K iteration 1:')",
-                timeout=120_000)
-            still = nb.page.locator(f"{current} button", has_text="D-K iteration running").count()
-            nb.page.wait_for_function(
-                f"() => document.querySelector('{current}').innerText.includes('done: peak mu')",
-                timeout=300_000)
-            assert still, f"{name}: the first D-K iteration appeared only after the run ended"
+                f"() => {{ const b = {box}; return b && b.querySelector('button.widget-button').innerText.includes('running')"
+                f" && b.innerText.includes('D-K iteration 1:'); }}", timeout=240_000, polling=100)
+            nb.page.wait_for_function(f"() => {box}.innerText.includes('done: peak mu')", timeout=300_000)
             nb.wait_idle(120_000)
             assert nb.errors() == [], f"{name}: error output after the D-K run"
     finally:
