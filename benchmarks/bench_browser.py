@@ -106,7 +106,7 @@ def main() -> int:
         rest = b["median_ms"] - k["compute_ms"] - k["png_ms"]
         met = b["median_ms"] <= TARGETS_MS[name]
         ok &= met
-        print(f"{name:15s} {b['label'][:18]:>18s} {b['median_ms']:11.0f} {TARGETS_MS[name]:7d} "
+        print(f"{name:15s} {' '.join(b['label'].split())[:18]:>18s} {b['median_ms']:11.0f} {TARGETS_MS[name]:7d} "
               f"{k['compute_ms']:8.0f} {k['png_ms']:6.0f} {k['png_kB']:7.0f} {rest:6.0f}  "
               + " ".join(f"{t:.0f}" for t in b["all_ms"]) + ("" if met else "   (target missed)"))
     print("all targets met" if ok else "some targets missed (see above)")
