@@ -46,6 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "and report the gain.")
     d.add_argument("files", nargs="+", metavar="FILE")
     d.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    d.add_argument("--tolerance", type=_tolerance, default=None, metavar="FRACTION",
+                   help="relative model error the rig's model is allowed, e.g. 0.05 for 5 %% of the "
+                        "response (default 0.02; give the held-out error your calibration left)")
     r = sub.add_parser("report", help="run the whole course headless on the bundled data",
                        description="Identification, every controller at its documented default, every "
                                    "evaluation; writes summary.json, controllers.json, plant.json and the "
@@ -90,7 +93,7 @@ def _diagnose(args) -> int:
     records = [dataio.load(f) for f in args.files]
     from .identification import diagnose
 
-    result = diagnose(records)
+    result = diagnose(records, tolerance=args.tolerance)
     if args.json:
         sys.stdout.write(json.dumps(result.to_json()) + "\n")
     else:
@@ -111,6 +114,17 @@ def _report(args) -> int:
     for pth in paths:
         print(os.path.relpath(pth))
     return 0
+
+
+def _tolerance(text: str) -> float:
+    """argparse type: a relative model error in [0, 1)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (0.0 <= v < 1.0):
+        raise argparse.ArgumentTypeError(f"tolerance must be in [0, 1) (a fraction of the response), got {v}")
+    return v
 
 
 def _port(text: str) -> int:

@@ -1,10 +1,10 @@
 """Model extensions by cause (the CONTRACT's diagnose vocabulary), and the one the course identified
 from the bundled data (``data/``).
 
-:func:`with_extension` builds a plant with an extension named as ``diagnose`` names it: ``resonance``
-(omega [rad/s], damping, k of H(s)), ``delay`` (tau [s]), ``actuator_lag`` (T [s]), ``gain``
-(factor), ``friction`` (r_c [N m], r_v [N m s/rad] of joint 1), ``none``. The reference rig hides
-effects and the diagnosis fits candidates through this one function.
+:func:`with_extension` builds a plant with an extension named as ``diagnose`` names it (the registry
+:data:`pendcon_course.causes.CAUSES`: ``resonance``, ``delay``, ``actuator_lag``, ``gain``,
+``friction``, ``parameters``, ``none``). The reference rig hides effects and the diagnosis fits
+candidates through the same registry.
 
 :func:`identified_resonance` is what ``simulate --model extended`` and ``plant.json``'s ``extension``
 use. It reads ``pendcon_course/identified_extension.json``, written by
@@ -17,27 +17,22 @@ import json
 import os
 
 from .actuator import PAPER_RESONANCE, Resonance
+from .causes import CAUSES, get
 
 __all__ = ["identified_resonance", "EXTENSION_FILE", "with_extension", "EXTENSION_CAUSES"]
 
-EXTENSION_CAUSES = ("none", "resonance", "delay", "actuator_lag", "gain", "friction")
+EXTENSION_CAUSES = tuple(c.name for c in CAUSES.values() if c.kind != "verdict" or c.name == "none")
+"""The causes a plant can be built with (the registry :data:`pendcon_course.causes.CAUSES` less
+``unexplained``)."""
 
 
 def with_extension(plant, cause: str, p: dict):
-    """``plant`` (a :class:`pendcon_course.plant.Plant`) with the extension ``cause``, parameters ``p``."""
-    if cause == "resonance":
-        return plant.with_(resonance=Resonance(p["omega"], p["damping"], p["k"]))
-    if cause == "delay":
-        return plant.with_(delay=p["tau"])
-    if cause == "actuator_lag":
-        return plant.with_(lag=p["T"])
-    if cause == "gain":
-        return plant.with_(gain=p["factor"])
-    if cause == "friction":
-        return plant.with_(params=plant.params.with_(r_phi_c=p["r_c"], r_phi_v=p["r_v"]))
-    if cause == "none":
-        return plant
-    raise ValueError(f"unknown cause {cause!r}: use one of {', '.join(EXTENSION_CAUSES)}")
+    """``plant`` (a :class:`pendcon_course.plant.Plant`) with the extension ``cause``, parameters ``p``
+    (:meth:`pendcon_course.causes.Cause.apply`)."""
+    c = get(cause)
+    if c.name not in EXTENSION_CAUSES:
+        raise ValueError(f"{cause!r} is a verdict, not a model change: use one of {', '.join(EXTENSION_CAUSES)}")
+    return c.apply(plant, p)
 
 EXTENSION_FILE = os.path.join(os.path.dirname(__file__), "identified_extension.json")
 

@@ -20,40 +20,39 @@ Examples
 """
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .actuator import PAPER_RESONANCE
 from .dataio import Record
+from .causes import FITTED, get as get_cause
 from .extension import EXTENSION_CAUSES, with_extension
 from .parameters import NOMINAL, PlantParameters
 from .plant import Plant
 from .simulate import Simulator
 
-__all__ = ["Effect", "ReferenceRig", "CAUSES", "EFFECT_RANGES", "draw_effect", "DEFAULT_DEVIATIONS",
+__all__ = ["Effect", "ReferenceRig", "CAUSES", "EFFECT_RANGES", "draw_effect", "cause_rng", "draw_rig",
+           "DEFAULT_DEVIATIONS",
            "SECTION_II_PLAN", "section_ii_experiments",
            "PAPER_EFFECT"]
 
 CAUSES = EXTENSION_CAUSES
 
-EFFECT_RANGES = {
-    "resonance": {"omega": (1500.0, 4000.0), "damping": (0.02, 0.1), "k": (30.0, 300.0)},
-    "delay": {"tau": (0.005, 0.030)},
-    "actuator_lag": {"T": (0.005, 0.030)},
-    "gain": {"factor": (0.7, 1.3)},
-    "friction": {"scale": (0.5, 3.0)},
-}
-"""Ranges the tests draw hidden effects from (issue 3): uniform in each interval."""
+EFFECT_RANGES = {c.name: {q.name: q.draw[1:] for q in c.params if q.draw} for c in FITTED
+                 if any(q.draw for q in c.params)}
+"""The ranges the parametric draws come from (read from :data:`pendcon_course.causes.CAUSES`, where
+each :class:`~pendcon_course.causes.Param` says whether uniform or log-uniform); friction and
+``parameters`` draw scale factors (:meth:`pendcon_course.causes.Cause.draw`)."""
 
 
 @dataclass(frozen=True)
 class Effect:
     """A hidden effect: ``cause`` (one of :data:`CAUSES`) and its CONTRACT parameters.
 
-    ``resonance``: omega [rad/s], damping, k; ``delay``: tau [s]; ``actuator_lag``: T [s];
-    ``gain``: factor; ``friction``: r_c [N m], r_v [N m s/rad] of joint 1 (drawn as a ``scale`` of
-    the nominal values).
+    The parameters of each cause are :data:`pendcon_course.causes.CAUSES`'s (``parameters``: any
+    PlantParameters field or base parameter).
     """
 
     cause: str
@@ -74,16 +73,24 @@ PAPER_EFFECT = Effect("resonance", {"omega": PAPER_RESONANCE.omega, "damping": P
 
 
 def draw_effect(cause: str, rng: np.random.Generator, p: PlantParameters = NOMINAL) -> Effect:
-    """An effect of ``cause`` with parameters drawn uniformly from :data:`EFFECT_RANGES`."""
-    if cause == "none":
-        return Effect("none", {})
-    if cause not in EFFECT_RANGES:
+    """An effect of ``cause`` drawn as :meth:`pendcon_course.causes.Cause.draw` says (``p``: the rig's
+    parameters, for draws relative to them)."""
+    c = get_cause(cause)
+    if c.name not in CAUSES:
         raise ValueError(f"unknown cause {cause!r}: use one of {', '.join(CAUSES)}")
-    v = {k: float(rng.uniform(*r)) for k, r in EFFECT_RANGES[cause].items()}
-    if cause == "friction":
-        s = v.pop("scale")
-        v = {"r_c": p.r_phi_c * s, "r_v": p.r_phi_v * s}
-    return Effect(cause, v)
+    return Effect(c.name, c.draw(rng, p))
+
+
+def cause_rng(cause: str, seed: int) -> np.random.Generator:
+    """A generator seeded by (cause, seed): different causes get different draws for the same seed
+    (the cause's name enters as its crc32)."""
+    return np.random.default_rng([zlib.crc32(cause.encode()), int(seed)])
+
+
+def draw_rig(rng: np.random.Generator, p: PlantParameters = NOMINAL) -> PlantParameters:
+    """A randomly drawn rig around ``p``: masses, lengths, inertias x(0.7-1.3), friction of both joints
+    x(0.3-3) (:data:`pendcon_course.causes.RIG_DRAW`)."""
+    return p.with_(**get_cause("parameters").draw(rng, p))
 
 
 DEFAULT_DEVIATIONS = {"m2": 1.01, "l2": 0.995, "J1S": 1.02, "r_psi_c": 1.10, "r_psi_v": 0.9}

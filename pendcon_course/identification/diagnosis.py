@@ -7,11 +7,17 @@ Steps (each in its own module):
 2. :mod:`.frequency`: measured / simulated ratios at the sine frequencies (lock-in) and over the
    broadband records (Welch), on the fit segments only; they seed the candidates' fits;
 3. :mod:`.candidates`: every candidate fitted by output error on the fit segments;
-4. :mod:`.selection`: validation misfit, AIC and a significance test decide;
+4. :mod:`.mechanics_fit`: the ``parameters`` cause, a linear fit of the mechanics' base parameters;
+   :mod:`.selection`: validation misfit against the error floor (noise and the tolerated model
+   error), AIC and a significance test decide;
 5. the chosen cause is refitted from two other starts (:data:`RESTART_FACTORS`): a better optimum is
    taken, and one that explains the held-out data as well with different parameters is reported in
    the evidence (the data do not determine them: e.g. a single fast step for a resonance);
-6. :mod:`.residuals`: whiteness and input-independence of what the chosen model leaves.
+6. :mod:`.intervals`: 95 % profile-likelihood intervals for the chosen cause's parameters; where
+   the records cannot pin the cause (ties) or its parameters (an interval open at a search bound, or
+   wider than the cause's tolerance allows), ``next_experiment`` names the experiment that would
+   (the cause's own rule in :mod:`pendcon_course.causes`);
+7. :mod:`.residuals`: whiteness and input-independence of what the chosen model leaves.
 
 Only open-loop records (step, sine, chirp, free) enter the identification: an open-loop simulation of
 a closed-loop log from its recorded ``u`` says nothing reliable about the plant (the loop is open in
@@ -25,10 +31,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..causes import CAUSES, MECHANICS, get as get_cause
 from ..dataio import DataError
+from ..parameters import NOMINAL, PlantParameters
 from ..plant import Plant
 from . import selection as sel
 from .candidates import CANDIDATES, fit_candidate
+from .intervals import profile_intervals
+from .mechanics_fit import base_parameters, fit_mechanics, mechanics_candidate
 from .comparison import measured, record_fit, simulate_record
 from .frequency import amplitude_error_db, lockin_ratio, welch_ratio
 from .residuals import autocorrelation_test, cross_correlation_test
@@ -87,6 +97,11 @@ class Diagnosis:
     n_sim: dict = field(default_factory=dict)             # cause -> simulations its fit took
     not_used: list = field(default_factory=list)          # paths of records left out (closed loop)
     restarts: list = field(default_factory=list)          # the chosen cause refitted from other starts
+    intervals: dict = field(default_factory=dict)         # name -> [low, high] (95 %)
+    open_ends: dict = field(default_factory=dict)         # name -> (low open, high open)
+    next_experiment: dict | None = None
+    tolerance: float = sel.DEFAULT_TOLERANCE
+    model_error: dict = field(default_factory=dict)       # path -> nominal RMS error / response RMS
 
     @property
     def plant(self) -> Plant:
@@ -95,17 +110,27 @@ class Diagnosis:
 
     def to_json(self) -> dict:
         """Exactly the CONTRACT's object: cause, parameters, fit_before, fit_after, candidates,
-        evidence."""
+        evidence, intervals, next_experiment (``null`` when the records pin the cause)."""
         return {"cause": self.cause, "parameters": dict(self.parameters),
                 "fit_before": dict(self.fit_before), "fit_after": dict(self.fit_after),
-                "candidates": [dict(c) for c in self.candidates], "evidence": self.evidence}
+                "candidates": [dict(c) for c in self.candidates], "evidence": self.evidence,
+                "intervals": {k: list(v) for k, v in self.intervals.items()},
+                "next_experiment": None if self.next_experiment is None else dict(self.next_experiment)}
 
     def text(self) -> str:
         """A human-readable report."""
         lines = [f"diagnosis: {self.cause}"]
         if self.parameters:
             lines.append("parameters: " + ", ".join(f"{k} = {v:.4g}" for k, v in self.parameters.items()))
+        if self.intervals:
+            lines.append("95 % intervals: " + ", ".join(f"{k} in [{a:.4g}, {b:.4g}]"
+                                                       for k, (a, b) in self.intervals.items()))
         lines.append(f"evidence: {self.evidence}")
+        if self.next_experiment:
+            e = self.next_experiment
+            lines.append(f"next experiment: {e['experiment']}, {e['amplitude']} V"
+                         + (f", {e['frequency']} rad/s" if e.get("frequency") else "")
+                         + f", sample time {e['sample_time']} s, {e['duration']} s: {e['why']}")
         lines.append("")
         lines.append(f"{'file':28s} {'fit before %':>12s} {'fit after %':>12s}")
         for p in self.fit_before:
@@ -119,7 +144,8 @@ class Diagnosis:
                 lines.append(f"  {p:26s} {e['omega']:7.0f} rad/s  before {e['before_db']:+6.1f}  "
                              f"after {e['after_db']:+6.1f}")
         lines.append("")
-        lines.append("candidates (held-out misfit in noise variances; nominal "
+        lines.append(f"candidates (held-out misfit in floor variances: noise and {100 * self.tolerance:.3g} % "
+                     "model error; nominal "
                      f"{self.nominal_score.get('misfit', float('nan')):.3g}):")
         for c in self.candidates:
             s = self.scores.get(c["cause"], {})
@@ -166,14 +192,23 @@ def _ratio_points(recs, ysims, nfits):
     return pts
 
 
-def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Diagnosis:
-    """Diagnose what the nominal model gets wrong in ``records`` (list of :class:`~pendcon_course.
-    dataio.Record`); see the module docstring. ``plant``: the nominal model (default
-    :meth:`Plant.nominal`). ``max_nfev``: iterations allowed to each output-error fit."""
+def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
+             params: PlantParameters | None = None, tolerance: float | None = None) -> Diagnosis:
+    """Diagnose what the rig's model gets wrong in ``records`` (list of :class:`~pendcon_course.
+    dataio.Record`); see the module docstring.
+
+    ``params``: the rig's parameters (default :data:`pendcon_course.parameters.NOMINAL`, the active
+    rig); ``plant``: the whole model instead (default :meth:`Plant.nominal` of ``params``).
+    ``tolerance``: the relative model error [-] the rig's model is allowed (default
+    :data:`.selection.DEFAULT_TOLERANCE`). ``max_nfev``: iterations allowed to each output-error fit.
+    """
     t0 = time.perf_counter()
     if not records:
         raise ValueError("diagnose needs at least one record")
-    plant = plant or Plant.nominal()
+    tol = sel.DEFAULT_TOLERANCE if tolerance is None else float(tolerance)
+    if not (np.isfinite(tol) and 0.0 <= tol < 1.0):
+        raise DataError(f"tolerance must be a relative model error in [0, 1), got {tolerance!r}")
+    plant = plant or Plant.nominal(params=params if params is not None else NOMINAL)
     seen = set()
     keys = [_key(r, seen) for r in records]
     y_all = [measured(r) for r in records]
@@ -188,10 +223,11 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     not_used = [keys[i] for i in range(len(records)) if i not in idx]
     ym = [y_all[i] for i in idx]
     ynom = [nom_all[i] for i in idx]
-    sig = [np.array([sel.noise_sigma(y[:, 0]), sel.noise_sigma(y[:, 1])]) for y in ym]
+    noise = [np.array([sel.noise_sigma(y[:, 0]), sel.noise_sigma(y[:, 1])]) for y in ym]
+    sig = [np.array([sel.floor_sigma(y[:, j], n[j], tol) for j in range(2)]) for y, n in zip(ym, noise)]
     nfit = [sel.split(len(r)) for r in recs]
     diag = Diagnosis("unexplained", {}, {}, {}, [], "", plants={"nominal": plant},
-                     simulations={"nominal": nom_all}, not_used=not_used)
+                     simulations={"nominal": nom_all}, not_used=not_used, tolerance=tol)
     if not recs:
         for k, r, ys in zip(keys, records, nom_all):
             f = record_fit(r, ys)["mean"]
@@ -200,18 +236,26 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
                          "one, so nothing can be said about the plant.")
         diag.elapsed = time.perf_counter() - t0
         return diag
+    for j, i in enumerate(idx):       # the model error the rig's model leaves, relative to the response
+        a = np.array([sel.response_rms(ym[j][:, c], noise[j][c]) for c in range(2)])
+        e = np.sqrt(np.maximum(np.mean((ym[j] - ynom[j]) ** 2, axis=0) - noise[j] ** 2, 0.0))
+        ok = a > 3 * noise[j]
+        if np.any(ok):
+            diag.model_error[keys[i]] = float(np.max(e[ok] / a[ok]))
     nominal = sel.score(ym, ynom, ynom, sig, nfit, 0)
     points = _ratio_points(recs, ynom, nfit)
     fits, scored, sims = {}, {}, {}
     # records where the nominal model predicts a visible response (RMS above the noise) inform the
     # low-frequency candidates; the resonance needs the fast-sampled ones, friction the slow ones
-    visible = [j for j in range(len(recs)) if np.all(np.std(ynom[j][:nfit[j]], axis=0) > sig[j])
-               or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * sig[j])]
+    visible = [j for j in range(len(recs)) if np.all(np.std(ynom[j][:nfit[j]], axis=0) > noise[j])
+               or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * noise[j])]
     uses = {}
 
     def fit_and_score(cand, nfev, start=None):
         """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score)."""
         use = uses[cand.cause]
+        if cand.cause == MECHANICS:
+            cand = mechanics_candidate(plant)
         fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
                            [nfit[j] for j in use], points, max_nfev=nfev, start=start)
         diag.n_sim[cand.cause] = diag.n_sim.get(cand.cause, 0) + fr.n_sim
@@ -224,9 +268,17 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
         uses[cand.cause] = use or list(range(len(recs)))
         nfev = max_nfev if len(cand.names) > 1 else max(3, max_nfev // 2)
         fits[cand.cause], sims[cand.cause], scored[cand.cause] = fit_and_score(cand, nfev)
-    cause, ranking, ties = sel.decide(nominal, scored)
-    if cause in fits:
-        cand = next(c for c in CANDIDATES if c.cause == cause)
+    mech_use = [j for j, r in enumerate(recs) if _uses("slow", r) and j in visible
+                and r.meta.get("start", "rest") == "rest"]
+    if mech_use:
+        mcand = mechanics_candidate(plant)
+        uses[MECHANICS] = mech_use
+        start = _mechanics_start(recs, nfit, mech_use, plant, mcand)
+        fr, ys, sc = fit_and_score(mcand, max_nfev, start)
+        fits[MECHANICS], sims[MECHANICS], scored[MECHANICS] = fr, ys, sc
+    cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
+    if cause in fits and cause != MECHANICS:
+        cand = get_cause(cause)
         best, others = (fits[cause], sims[cause], scored[cause]), []
         for f in RESTART_FACTORS:          # each restart starts from the best fit so far
             start = dict(best[0].parameters)
@@ -237,11 +289,13 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
             others.append(new)
         fits[cause], sims[cause], scored[cause] = best
         diag.restarts = [{"parameters": dict(t[0].parameters), "misfit": float(t[2]["misfit"])} for t in others]
-        cause, ranking, ties = sel.decide(nominal, scored)
+        cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
     diag.cause, diag.ties, diag.scores, diag.nominal_score = cause, ties, scored, nominal
     diag.plants.update({c: f.plant for c, f in fits.items()})
     if cause in fits:
         diag.parameters = {k: _r(v, 5) for k, v in fits[cause].parameters.items()}
+        _intervals(diag, cause, fits[cause], plant, recs, uses, nfit)
+    diag.next_experiment = _next_experiment(diag, cause, ties, fits)
     diag.candidates = [{"cause": c, "parameters": {k: _r(v, 5) for k, v in fits[c].parameters.items()},
                         "score": _r(scored[c]["misfit"], 5)} for c in ranking]
     # fit before / after on every record (closed-loop ones simulated with the final plant too)
@@ -268,6 +322,85 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8) -> Di
     return diag
 
 
+def _mechanics_start(recs, nfit, use, plant, mcand):
+    """Start of the ``parameters`` output-error fit: the linear inverse-dynamics fit where it gives
+    a physical rig inside the search bounds, else the rig's own values."""
+    mfit = fit_mechanics([recs[j] for j in use], [nfit[j] for j in use], plant)
+    nom = base_parameters(plant.params, plant.config)
+    start = {k: nom[k] for k in mcand.names}
+    if mfit.n_rows:
+        for k, lo, hi in zip(mcand.names, mcand.lower, mcand.upper):
+            if lo < mfit.values[k] < hi:
+                start[k] = mfit.values[k]
+        try:
+            mcand.apply(plant, start)
+        except ValueError:
+            start = {k: nom[k] for k in mcand.names}
+    return start
+
+
+def _intervals(diag, cause, fit, plant, recs, uses, nfit):
+    """95 % intervals of the chosen cause's parameters into ``diag`` (profile likelihood; the
+    mechanics' from their least-squares fit)."""
+    cand = mechanics_candidate(plant) if cause == MECHANICS else get_cause(cause)
+    use = uses[cause]
+    iv = profile_intervals(cand, plant, [recs[j] for j in use], [nfit[j] for j in use], fit.x,
+                           tolerance=diag.tolerance, profile=cause != MECHANICS)
+    if cause == MECHANICS:      # the CONTRACT's parameters: the base parameters that changed
+        nom = base_parameters(plant.params, plant.config)
+        changed = {k: v for k, v in iv.items() if not (v.low <= nom[k] <= v.high)}
+        diag.parameters = {k: _r(fit.parameters[k], 5) for k in changed}
+        iv = changed
+    for k, v in iv.items():
+        diag.intervals[k] = (_r(v.low, 5), _r(v.high, 5))
+        diag.open_ends[k] = v.open
+    diag.n_sim[cause] = diag.n_sim.get(cause, 0) + next(iter(iv.values())).n_sim
+
+
+UNPINNED_FACTOR = 2.0
+"""An interval whose half-width exceeds this many times the cause's tolerance (relative to the
+estimate; 50 % for a parameter without one) does not pin the parameter."""
+
+
+def _unpinned(diag, cause) -> list:
+    """Names of the chosen cause's parameters the records do not pin."""
+    c = get_cause(cause)
+    tol = c.tolerance
+    out = []
+    for k, (lo, hi) in diag.intervals.items():
+        v = diag.parameters.get(k)
+        if lo is None or hi is None or v is None:
+            out.append(k)
+            continue
+        width = 0.5 * (hi - lo) / max(abs(v), 1e-300)
+        if any(diag.open_ends.get(k, ())) or width > UNPINNED_FACTOR * tol.get(k, 0.25):
+            out.append(k)
+    return out
+
+
+def _next_experiment(diag, cause, ties, fits):
+    """The CONTRACT's next_experiment: for a tie, the chosen cause's experiment (it separates the
+    two); for unpinned parameters, the cause's own; else None."""
+    if cause not in fits:
+        return None
+    c = get_cause(cause)
+    if c.experiment is None:
+        return None
+    if cause == MECHANICS:
+        return None            # the answer is calibrate, with its own protocol
+    unpinned = _unpinned(diag, cause)
+    if not ties and not unpinned:
+        return None
+    iv = {k: tuple(v) for k, v in diag.intervals.items()}
+    exp = c.experiment(fits[cause].parameters, iv)
+    if ties:
+        exp["why"] = (f"{cause.replace('_', ' ')} and {', '.join(t.replace('_', ' ') for t in ties)} "
+                      f"explain these records equally well: " + exp["why"])
+    elif unpinned:
+        exp["why"] = f"the records do not pin {', '.join(unpinned)}: " + exp["why"]
+    return exp
+
+
 def _uses(which, rec):
     if which == "fast":
         return rec.sample_time <= FAST_SAMPLE_TIME * (1 + 1e-9)
@@ -278,48 +411,61 @@ def _uses(which, rec):
 
 LIGHT_DAMPING = 0.2
 """A fitted resonance with damping below this [-] is called lightly damped in the evidence."""
-_WORDS = {"resonance": "a lightly damped resonance H(s) at the plant input",
-          "delay": "an input delay", "actuator_lag": "an extra first-order lag in the actuator",
-          "gain": "an input gain error", "friction": "different friction on joint 1"}
 
 
 def _par_text(cause, p):
-    if cause == "resonance":
-        return f"omega = {p['omega']:.0f} rad/s, d = {p['damping']:.3f}, k = {p['k']:.0f}"
-    if cause == "delay":
-        return f"tau = {1e3 * p['tau']:.2f} ms"
-    if cause == "actuator_lag":
-        return f"T = {1e3 * p['T']:.2f} ms"
-    if cause == "gain":
-        return f"factor = {p['factor']:.3f}"
-    if cause == "friction":
-        return f"r_c = {p['r_c']:.4g} N m, r_v = {p['r_v']:.4g} N m s/rad"
-    return ""
+    return get_cause(cause).describe(p)
+
+
+def _floor_text(diag):
+    return f"floor variances (noise and {100 * diag.tolerance:.3g} % model error)"
+
+
+def _model_error_text(diag):
+    if not diag.model_error:
+        return ""
+    k, v = max(diag.model_error.items(), key=lambda kv: kv[1])
+    return f"the rig's model leaves up to {100 * v:.2g} % of the response ({os.path.basename(k)})"
 
 
 def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
     m0 = nominal["misfit"]
     cause = diag.cause
+    fl = _floor_text(diag)
     if cause == "none":
         b = ranking[0]
-        return (f"The nominal model explains the held-out data within the noise (misfit {m0:.2g} noise "
-                f"variances); no candidate improves it materially (best: {b}, {scored[b]['misfit']:.2g}).")
+        return (f"The rig's model explains the held-out data within the noise and the tolerated model "
+                f"error (misfit {m0:.2g} {fl}); no candidate improves it materially (best: {b}, "
+                f"{scored[b]['misfit']:.2g}).")
     if cause == "unexplained":
         b = ranking[0]
-        return (f"The nominal model leaves a held-out misfit of {m0:.3g} noise variances and no candidate "
+        me = _model_error_text(diag)
+        return (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
                 f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
-                f"outside the catalogue.")
+                f"outside the catalogue" + (f" ({me}; if that is what its calibration leaves, give it as "
+                f"the tolerance)." if me else "."))
     s = scored[cause]
+    if cause == MECHANICS:
+        nom = base_parameters(diag.plants["nominal"].params, diag.plants["nominal"].config)
+        ch = ", ".join(f"{k} {v:.4g} (model {nom[k]:.4g})" for k, v in diag.parameters.items())
+        txt = (f"The mechanics themselves are off: a fit of the base parameters changes "
+               f"{ch or 'none of them beyond its interval'}, and lowers the held-out misfit from {m0:.3g} "
+               f"to {s['misfit']:.3g} {fl}. Run calibrate on these records and diagnose again with the "
+               f"calibrated rig profile.")
+        nxt = [c for c in ranking if c != cause]
+        if nxt:
+            txt += f" The best other candidate, {nxt[0].replace('_', ' ')}, reaches {scored[nxt[0]]['misfit']:.3g}."
+        return txt
     head = ""
     if cause == "resonance" and diag.amplitude_errors:
         k, e = max(diag.amplitude_errors.items(), key=lambda kv: kv[1]["before_db"])
         head = (f"At {e['omega']:.0f} rad/s ({os.path.basename(k)}) the measured amplitude is {e['before_db']:.0f} dB above "
                 f"the nominal simulation, which predicts almost nothing there. ")
-    words = _WORDS[cause]
+    words = CAUSES[cause].words
     if cause == "resonance" and fits[cause].parameters["damping"] >= LIGHT_DAMPING:
         words = words.replace("a lightly damped", "a well-damped")     # d = 0.5 is not "lightly"
     txt = (head + f"The data show {words} ({_par_text(cause, fits[cause].parameters)}): it lowers "
-           f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} noise variances (z = {s['z']:.0f}).")
+           f"the held-out misfit from {m0:.3g} to {s['misfit']:.3g} {fl} (z = {s['z']:.0f}).")
     if ties:
         t = ties[0]
         txt += (f" {t.replace('_', ' ').capitalize()} ({_par_text(t, fits[t].parameters)}, misfit "
@@ -330,10 +476,16 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         if nxt:
             txt += f" The next best candidate, {nxt[0].replace('_', ' ')}, reaches only {scored[nxt[0]]['misfit']:.3g}."
     alt = _ambiguous(diag.restarts, fits[cause].parameters, s["misfit"])
-    if alt is not None:
-        txt += (f" But these data do not pin the parameters down: a fit from another start "
-                f"({_par_text(cause, alt['parameters'])}) explains the held-out data as well (misfit "
-                f"{alt['misfit']:.3g}); add an experiment that excites it, e.g. a sine near the resonance.")
+    unpinned = _unpinned(diag, cause)
+    if alt is not None or unpinned:
+        txt += " But these data do not pin the parameters down"
+        if unpinned:
+            txt += " (" + ", ".join(f"{k} in [{diag.intervals[k][0]:.4g}, {diag.intervals[k][1]:.4g}]"
+                                    for k in unpinned) + ", 95 %)"
+        if alt is not None:
+            txt += (f": a fit from another start ({_par_text(cause, alt['parameters'])}) explains the "
+                    f"held-out data as well (misfit {alt['misfit']:.3g})")
+        txt += "; see next_experiment for the experiment that would."
     return txt
 
 

@@ -1,39 +1,46 @@
 """Model selection: which candidate, if any, explains the data, judged on data the fit did not see.
 
-Every record is split in time: the first :data:`FIT_FRACTION` of its samples are the *fit segment*
-(the only data the output-error fits and the frequency-domain initial values see), the rest the
-*validation segment*. For the nominal model and for each fitted candidate:
+**The error floor.** No model of a real rig reaches the encoder noise: the rig's own (calibrated) model
+leaves a model error, a fraction of the response. Every residual is therefore judged against a floor
+per record and channel, ``floor^2 = sigma^2 + (tolerance * A)^2``: ``sigma`` the encoder noise
+(:func:`noise_sigma`), ``A`` the RMS of the measured response above the noise, ``tolerance`` the
+relative model error the rig's model is allowed (:data:`DEFAULT_TOLERANCE`, or the user's: the
+held-out error its calibration left). The diagnosis also *measures* the model error the rig's model
+leaves (the nominal residual relative to ``A``) and reports it, so a user can see what to set.
 
-* ``misfit`` (validation): the mean over records of the residual's mean square divided by the noise
-  variance of that record and channel (1.0 = the model explains the held-out data down to the noise);
-* ``aic`` (fit segments): chi^2 + 2 p (Akaike's criterion with the noise variance known), p the number
-  of fitted parameters;
-* ``z`` (validation): a test of the improvement against the noise. With d = y_candidate - y_nominal the
-  change the candidate makes and e the noise, the drop of chi^2 from nominal to candidate is
-  Delta = 2 <d, e> / sigma^2 - S with S = |d / sigma|^2 if the nominal model were true (mean -S,
+Every record is split in time: the first :data:`FIT_FRACTION` of its samples are the *fit segment*
+(the only data the fits and the frequency-domain initial values see), the rest the *validation
+segment*. For the nominal model and for each fitted candidate:
+
+* ``misfit`` (validation): the mean over records of the residual's mean square divided by the floor
+  variance of that record and channel (1.0 = the model explains the held-out data within the floor);
+* ``aic`` (fit segments): chi^2 + 2 p (Akaike's criterion, chi^2 in floor variances), p the number of
+  fitted parameters;
+* ``z`` (validation): a test of the improvement against the floor. With d = y_candidate - y_nominal the
+  change the candidate makes and e what is left, the drop of chi^2 from nominal to candidate is
+  Delta = 2 <d, e> / floor^2 - S with S = |d / floor|^2 if the nominal model were true (mean -S,
   standard deviation 2 sqrt(S)), and +S if the candidate were. ``z = (Delta + S) / (2 sqrt(S))``
-  counts how many standard deviations Delta lies above what noise alone would give; a candidate is
+  counts how many standard deviations Delta lies above what chance alone would give; a candidate is
   significant when ``z > Z_SIGNIFICANT``.
 
-The nominal model is kept (``none``) when its validation misfit is below :data:`NONE_MISFIT` noise
-variances: the residual's RMS is then below about twice the noise, which is what the small parameter
-deviations of any real rig leave, and no extension is needed however significant a tiny correction
-might be. Otherwise a candidate is *accepted* when it is significant, better than nominal by the AIC, and reduces the
-validation misfit by at least :data:`MIN_RELATIVE_GAIN` (a relevance threshold: with ten thousand samples
-a statistically significant but practically irrelevant improvement is easy to find, e.g. a gain that
-absorbs one per cent of unmodelled inertia). The best accepted candidate by validation misfit is the
-diagnosis; without one, ``unexplained``. To *explain* the data a candidate must also leave at most
-:data:`EXPLAINED_MISFIT` noise variances (residual RMS about 3.5 noise standard deviations): one that
-only halves a gross misfit (a gain absorbing part of a 40 % mass error, say) is a partial fit of the
-wrong cause, and the report says ``unexplained`` and names it as the best it found. Two accepted candidates whose validation misfits differ by less than
-:data:`TIE_RATIO` are reported as explaining the data equally well.
+The nominal model is kept (``none``) when its validation misfit is below :data:`NONE_MISFIT` floor
+variances. Otherwise a candidate is *accepted* when it is significant, better than nominal by the AIC,
+reduces the validation misfit by at least :data:`MIN_RELATIVE_GAIN` (relevance) and leaves at most
+:data:`EXPLAINED_MISFIT` floor variances (it explains the data, not only part of them). Accepted
+candidates within :data:`TIE_RATIO` of the best misfit explain the data equally well: the one with the
+fewest parameters is the diagnosis (a gain error and all mechanics scaled by its inverse are the same
+data), the others are its ties. Without an accepted candidate, ``parameters`` (the mechanics
+themselves) is still the diagnosis when it is significant and removes at least :data:`MECHANICS_GAIN`
+of the misfit: mechanics that are off must be calibrated before any other cause can be judged.
+Otherwise ``unexplained``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 __all__ = ["FIT_FRACTION", "Z_SIGNIFICANT", "MIN_RELATIVE_GAIN", "NONE_MISFIT", "TIE_RATIO",
-           "EXPLAINED_MISFIT", "noise_sigma", "split", "Score", "score", "decide"]
+           "EXPLAINED_MISFIT", "MECHANICS_GAIN", "DEFAULT_TOLERANCE", "noise_sigma", "response_rms",
+           "floor_sigma", "split", "Score", "score", "decide"]
 
 FIT_FRACTION = 0.7
 Z_SIGNIFICANT = 5.0
@@ -41,6 +48,11 @@ MIN_RELATIVE_GAIN = 0.25
 NONE_MISFIT = 4.0
 EXPLAINED_MISFIT = 12.0
 TIE_RATIO = 1.10
+MECHANICS_GAIN = 0.75
+DEFAULT_TOLERANCE = 0.02
+"""Relative model error [-] the rig's model is allowed by default: 2 % of the response. The course's
+rig model leaves 1.7-2.1 % on the long step (its documented parameter deviations of 1-10 %); a real
+rig's calibrated model typically leaves a few per cent: set the held-out error calibrate reports."""
 
 
 def noise_sigma(y) -> float:
@@ -57,6 +69,17 @@ def noise_sigma(y) -> float:
     nz = dy[dy > 1e-15]
     q = float(nz.min()) if nz.size else 0.0
     return max(s, q / np.sqrt(12.0), 1e-12)
+
+
+def response_rms(y, sigma: float) -> float:
+    """RMS of a channel's response above the noise [y's unit]: sqrt(max(var(y) - sigma^2, 0))."""
+    y = np.asarray(y, dtype=float)
+    return float(np.sqrt(max(float(np.var(y)) - sigma ** 2, 0.0)))
+
+
+def floor_sigma(y, sigma: float, tolerance: float) -> float:
+    """The error floor of a channel: sqrt(sigma^2 + (tolerance * response RMS)^2) [y's unit]."""
+    return float(np.hypot(sigma, tolerance * response_rms(y, sigma)))
 
 
 def split(n: int) -> int:
@@ -85,17 +108,25 @@ def score(y_meas: list, y_sim: list, y_nom: list, sigmas: list, n_fit: list, n_p
                  n_params=n_params, per_record=per)
 
 
-def decide(nominal: Score, scored: dict) -> tuple[str, list, list]:
-    """(cause, ranking of causes best first by validation misfit, causes tied with the best)."""
+def decide(nominal: Score, scored: dict, mechanics: str = "parameters") -> tuple[str, list, list]:
+    """(cause, ranking of causes best first by validation misfit, causes tied with the chosen one)."""
     ranking = sorted(scored, key=lambda c: scored[c]["misfit"])
-    accepted = [c for c in ranking
-                if scored[c]["z"] > Z_SIGNIFICANT and scored[c]["aic"] < nominal["aic"]
-                and scored[c]["misfit"] < (1.0 - MIN_RELATIVE_GAIN) * nominal["misfit"]
-                and scored[c]["misfit"] <= EXPLAINED_MISFIT]
     if nominal["misfit"] <= NONE_MISFIT:
         return "none", ranking, []
+
+    def significant(c):
+        return scored[c]["z"] > Z_SIGNIFICANT and scored[c]["aic"] < nominal["aic"]
+
+    accepted = [c for c in ranking if significant(c)
+                and scored[c]["misfit"] < (1.0 - MIN_RELATIVE_GAIN) * nominal["misfit"]
+                and scored[c]["misfit"] <= EXPLAINED_MISFIT]
     if not accepted:
+        m = scored.get(mechanics)
+        if m is not None and significant(mechanics) and m["misfit"] < (1.0 - MECHANICS_GAIN) * nominal["misfit"]:
+            return mechanics, ranking, []
         return "unexplained", ranking, []
     best = accepted[0]
-    ties = [c for c in accepted[1:] if scored[c]["misfit"] <= TIE_RATIO * scored[best]["misfit"]]
-    return best, ranking, ties
+    near = [c for c in accepted if scored[c]["misfit"] <= TIE_RATIO * scored[best]["misfit"]]
+    chosen = min(near, key=lambda c: (scored[c]["n_params"], scored[c]["misfit"]))
+    ties = [c for c in near if c != chosen]
+    return chosen, ranking, ties
