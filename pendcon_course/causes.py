@@ -56,6 +56,7 @@ class Param:
     log: bool = True
     draw: tuple | None = None
     tolerance: float | None = None
+    scale: float | None = None        # unit of the linear coordinate (None: the cause's ``unit``)
 
     def sample(self, rng: np.random.Generator) -> float:
         kind, lo, hi = self.draw
@@ -121,17 +122,31 @@ class Cause:
         """Whether the diagnosis fits this cause (not ``none`` / ``unexplained``)."""
         return self.kind != "verdict"
 
+    def _u(self, q):
+        return q.scale if q.scale is not None else self.unit
+
     def to_x(self, p: dict) -> np.ndarray:
         """Parameters -> scaled coordinates (log for log parameters, else value / unit)."""
-        return np.array([np.log(p[q.name]) if q.log else p[q.name] / self.unit for q in self.params])
+        return np.array([np.log(p[q.name]) if q.log else p[q.name] / self._u(q) for q in self.params])
 
     def from_x(self, x) -> dict:
-        return {q.name: float(np.exp(v) if q.log else v * self.unit) for q, v in zip(self.params, x)}
+        return {q.name: float(np.exp(v) if q.log else v * self._u(q)) for q, v in zip(self.params, x)}
 
     def bounds_x(self):
-        lo = [np.log(q.lower) if q.log else q.lower / self.unit for q in self.params]
-        hi = [np.log(q.upper) if q.log else q.upper / self.unit for q in self.params]
+        lo = [np.log(q.lower) if q.log else q.lower / self._u(q) for q in self.params]
+        hi = [np.log(q.upper) if q.log else q.upper / self._u(q) for q in self.params]
         return np.array(lo), np.array(hi)
+
+    def combined(self, other: "Cause", plant_for_self=None) -> "Cause":
+        """This cause and ``other`` at once (their parameters side by side; ``other`` applied on top):
+        the mechanics refitted together with an input cause."""
+        from dataclasses import replace
+        params = self.params + tuple(replace(q, scale=other._u(q)) for q in other.params)
+        mine, theirs = self.names, other.names
+        return replace(self, name=self.name, params=params,
+                       change=lambda plant, p: other.apply(self.apply(plant, {k: p[k] for k in mine}),
+                                                           {k: p[k] for k in theirs}),
+                       diff_step=max(self.diff_step, other.diff_step))
 
     def apply(self, plant, p: dict):
         """``plant`` (a :class:`~pendcon_course.plant.Plant`) with this cause, parameters ``p``."""
@@ -302,7 +317,7 @@ CAUSES = {c.name: c for c in (
     # the simulated dead time moves in steps of half an integration step: a 0.1 ms difference step
     # (x in ms) sees the slope, not the staircase
     Cause("delay", "input", "an input delay",
-          (Param("tau", "s", 0.0, 0.2, False, ("uniform", 0.005, 0.030), 0.25),),
+          (Param("tau", "s", 0.0, 0.2, False, ("uniform", 0.005, 0.030), 0.25, 1.0 / _B),),
           lambda plant, p: plant.with_(delay=p["tau"]), lambda p, s: np.exp(-s * p["tau"]),
           diff_step=0.1, unit=1.0 / _B, text=lambda p: f"tau = {1e3 * p['tau']:.2f} ms",
           guess=_grid_guess("delay", np.linspace(0.0, 0.1, 2001)), neutral={"tau": 1e-3},

@@ -36,7 +36,7 @@ from ..dataio import DataError
 from ..parameters import NOMINAL, PlantParameters
 from ..plant import Plant
 from . import selection as sel
-from .candidates import CANDIDATES, fit_candidate
+from .candidates import CANDIDATES, FitResult, fit_candidate
 from .intervals import profile_intervals
 from .mechanics_fit import base_parameters, fit_mechanics, mechanics_candidate
 from .comparison import measured, record_fit, simulate_record
@@ -102,6 +102,7 @@ class Diagnosis:
     next_experiment: dict | None = None
     tolerance: float = sel.DEFAULT_TOLERANCE
     model_error: dict = field(default_factory=dict)       # path -> nominal RMS error / response RMS
+    mechanics_with: dict | None = None                    # the input cause the mechanics were refitted on
 
     @property
     def plant(self) -> Plant:
@@ -274,15 +275,47 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
         mcand = mechanics_candidate(plant)
         uses[MECHANICS] = mech_use
         start = _mechanics_start(recs, nfit, mech_use, plant, mcand)
-        fr, ys, sc = fit_and_score(mcand, max_nfev, start)
+        if max(nominal["per_record"][j] for j in mech_use) <= sel.NONE_MISFIT:
+            # the records that see the mechanics are explained already: score the linear fit as it
+            # is (no output-error refinement; it could only remove what is within the floor)
+            pl = mcand.apply(plant, start)
+            fr = FitResult(MECHANICS, dict(start), pl, float("nan"), 0, dict(start), mcand.to_x(start))
+            ys = [simulate_record(pl, r) for r in recs]
+            sc = sel.score(ym, ys, ynom, sig, nfit, len(mcand.names))
+        else:
+            fr, ys, sc = fit_and_score(mcand, max(3, max_nfev // 2), start)
         fits[MECHANICS], sims[MECHANICS], scored[MECHANICS] = fr, ys, sc
     cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
+    if cause == "unexplained" and MECHANICS in fits:
+        # mechanics off *and* an effect: refit the mechanics on top of the best input cause; if the
+        # two together explain the data, the mechanics come first (calibrate, then diagnose again)
+        other = next((c for c in ranking if c != MECHANICS and get_cause(c).kind == "input"), None)
+        if other is not None:
+            oc = get_cause(other)
+            mc = mechanics_candidate(plant).combined(oc)
+            start = {**_mechanics_start(recs, nfit, uses[MECHANICS], plant, mechanics_candidate(plant)),
+                     **fits[other].parameters}
+            use = sorted(set(uses[MECHANICS]) | set(uses[other]))
+            fr = fit_candidate(mc, plant, [recs[j] for j in use], [sig[j] for j in use],
+                               [nfit[j] for j in use], points, max_nfev=max(3, max_nfev // 2), start=start)
+            diag.n_sim[MECHANICS] = diag.n_sim.get(MECHANICS, 0) + fr.n_sim
+            ys = [simulate_record(fr.plant, r) for r in recs]
+            sc = sel.score(ym, ys, ynom, sig, nfit, len(mc.names))
+            if sc["misfit"] < min(scored[MECHANICS]["misfit"], scored[other]["misfit"]):
+                diag.mechanics_with = {"cause": other,
+                                       "parameters": {k: fr.parameters[k] for k in oc.names},
+                                       "misfit": float(sc["misfit"])}
+                fr.parameters = {k: v for k, v in fr.parameters.items() if k not in oc.names}
+                fits[MECHANICS], sims[MECHANICS], scored[MECHANICS] = fr, ys, sc
+                diag.plants["mechanics_base"] = oc.apply(plant, diag.mechanics_with["parameters"])
+                uses[MECHANICS] = use
+                cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
     if cause in fits and cause != MECHANICS:
         cand = get_cause(cause)
         best, others = (fits[cause], sims[cause], scored[cause]), []
-        for f in RESTART_FACTORS:          # each restart starts from the best fit so far
+        for f in _restart_starts(cand, best[0].parameters):   # each from the best fit so far
             start = dict(best[0].parameters)
-            start[cand.names[0]] = float(np.clip(start[cand.names[0]] * f, cand.lower[0], cand.upper[0]))
+            start.update(f)
             new = fit_and_score(cand, max_nfev, start)
             if new[2]["misfit"] < best[2]["misfit"]:          # a better optimum: take it
                 best, new = new, best
@@ -322,6 +355,16 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
     return diag
 
 
+def _restart_starts(cand, p):
+    """The restarts of the chosen cause: its first parameter scaled by :data:`RESTART_FACTORS`, and
+    the cause's neutral values of its other parameters (a resonance fitted at its damping bound)."""
+    n0 = cand.names[0]
+    out = [{n0: float(np.clip(p[n0] * f, cand.lower[0], cand.upper[0]))} for f in RESTART_FACTORS]
+    if len(cand.names) > 1 and cand.neutral:
+        out.append({k: v for k, v in cand.neutral.items() if k != n0})
+    return out
+
+
 def _mechanics_start(recs, nfit, use, plant, mcand):
     """Start of the ``parameters`` output-error fit: the linear inverse-dynamics fit where it gives
     a physical rig inside the search bounds, else the rig's own values."""
@@ -342,6 +385,8 @@ def _mechanics_start(recs, nfit, use, plant, mcand):
 def _intervals(diag, cause, fit, plant, recs, uses, nfit):
     """95 % intervals of the chosen cause's parameters into ``diag`` (profile likelihood; the
     mechanics' from their least-squares fit)."""
+    if cause == MECHANICS and "mechanics_base" in diag.plants:
+        plant = diag.plants["mechanics_base"]
     cand = mechanics_candidate(plant) if cause == MECHANICS else get_cause(cause)
     use = uses[cause]
     iv = profile_intervals(cand, plant, [recs[j] for j in use], [nfit[j] for j in use], fit.x,
@@ -452,6 +497,11 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
                f"{ch or 'none of them beyond its interval'}, and lowers the held-out misfit from {m0:.3g} "
                f"to {s['misfit']:.3g} {fl}. Run calibrate on these records and diagnose again with the "
                f"calibrated rig profile.")
+        if diag.mechanics_with:
+            w = diag.mechanics_with
+            txt += (f" The mechanics were refitted on top of {w['cause'].replace('_', ' ')} "
+                    f"({_par_text(w['cause'], w['parameters'])}), which the data show as well: expect it "
+                    f"in the diagnosis after the calibration.")
         nxt = [c for c in ranking if c != cause]
         if nxt:
             txt += f" The best other candidate, {nxt[0].replace('_', ' ')}, reaches {scored[nxt[0]]['misfit']:.3g}."
