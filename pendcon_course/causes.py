@@ -190,10 +190,11 @@ def _dead_time_experiment(name):
     def exp(p, iv):
         v = p[name]
         w = 1.0 / max(v, 1e-4)
-        return _sine(2.0, w, f"a sine at 1/{name} = {w:.0f} rad/s: there a dead time turns the phase by "
+        return _sine(2.0, w, f"a sine at 1/{name} = {w:.0f} rad/s, sampled at a tenth of {name}: there a "
+                             f"dead time turns the phase by "
                              f"1 rad at full amplitude while a first-order lag turns it by 0.8 rad and "
                              f"halves the power, so the two (and their time constants) separate",
-                     periods=30, min_duration=1.0)
+                     samples_per_period=63, periods=30, min_duration=1.0)
     return exp
 
 
@@ -312,6 +313,7 @@ CAUSES = {c.name: c for c in (
            Param("damping", "-", 0.003, 1.0, True, ("loguniform", 0.01, 0.5), 0.30),
            Param("k", "-", 0.5, 3000.0, True, ("loguniform", 30.0, 300.0), 0.25)),
           _resonance, _resonance_response, records="fast", diff_step=1e-3, guess=_resonance_guess,
+          experiment=_resonance_experiment,
           neutral={"omega": 3000.0, "damping": 0.05, "k": 1.0},
           text=lambda p: f"omega = {p['omega']:.0f} rad/s, d = {p['damping']:.3f}, k = {p['k']:.0f}"),
     # the simulated dead time moves in steps of half an integration step: a 0.1 ms difference step

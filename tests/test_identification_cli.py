@@ -9,7 +9,8 @@ import pytest
 from pendcon_course.extension import identified_resonance
 from pendcon_course.identification.regenerate import bundled_files
 
-KEYS = {"cause", "parameters", "fit_before", "fit_after", "candidates", "evidence"}
+KEYS = {"cause", "parameters", "fit_before", "fit_after", "candidates", "evidence", "intervals",
+        "next_experiment"}
 
 
 def _run(*args):
@@ -34,7 +35,16 @@ def test_diagnose_json_on_the_bundled_data():
     assert obj["parameters"]["k"] == pytest.approx(res.k, rel=1e-3)
     assert set(obj["fit_before"]) == set(files) == set(obj["fit_after"])
     assert {c["cause"] for c in obj["candidates"]} == {"resonance", "delay", "actuator_lag", "gain",
-                                                       "friction"}
+                                                       "friction", "parameters"}
+    # every parameter of the chosen cause has a 95 % interval around its estimate; the full data set
+    # pins the resonance (no further experiment needed), and the interval holds the reference rig's
+    # truth (the paper's H(s): 2600 rad/s, 0.04, 190; data/README.md)
+    assert set(obj["intervals"]) == {"omega", "damping", "k"}
+    for k, (lo, hi) in obj["intervals"].items():
+        assert lo <= obj["parameters"][k] <= hi
+    for k, true in (("omega", 2600.0), ("damping", 0.04), ("k", 190.0)):
+        assert obj["intervals"][k][0] <= true <= obj["intervals"][k][1], (k, obj["intervals"])
+    assert obj["next_experiment"] is None
     scores = [c["score"] for c in obj["candidates"]]
     assert scores == sorted(scores)       # best first
     assert obj["candidates"][0]["cause"] == "resonance"
@@ -71,5 +81,17 @@ def test_a_single_fast_step_says_the_resonance_is_not_pinned_down():
     assert p.returncode == 0, p.stderr
     obj = json.loads(p.stdout)
     assert obj["cause"] == "resonance" and "do not pin the parameters down" in obj["evidence"]
+    e = obj["next_experiment"]
+    assert e is not None and e["experiment"] == "sine" and e["why"]
+    assert e["sample_time"] <= 2 * 3.14159 / e["frequency"] / 10     # sampled well above the sine
     full = json.loads(_run(*bundled_files(), "--json").stdout)
     assert "do not pin" not in full["evidence"]
+
+
+def test_diagnose_tolerance_flag(tmp_path):
+    p = _run("data/step_long.csv", "data/sine_50.csv", "--json", "--tolerance", "0.5")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["cause"] == "none"       # 50 % model error allowed: nothing to name
+    p = _run("data/step_long.csv", "--tolerance", "2")
+    # argparse's usage, then one error line naming the flag
+    assert p.returncode == 2 and p.stdout == "" and "--tolerance" in p.stderr.strip().splitlines()[-1]

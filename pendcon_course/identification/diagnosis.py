@@ -103,6 +103,7 @@ class Diagnosis:
     tolerance: float = sel.DEFAULT_TOLERANCE
     model_error: dict = field(default_factory=dict)       # path -> nominal RMS error / response RMS
     mechanics_with: dict | None = None                    # the input cause the mechanics were refitted on
+    ambiguous: dict | None = None                         # a restart as good with other parameters
 
     @property
     def plant(self) -> Plant:
@@ -328,6 +329,8 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
     if cause in fits:
         diag.parameters = {k: _r(v, 5) for k, v in fits[cause].parameters.items()}
         _intervals(diag, cause, fits[cause], plant, recs, uses, nfit)
+    if cause in fits and cause != MECHANICS:
+        diag.ambiguous = _ambiguous(diag.restarts, fits[cause].parameters, scored[cause]["misfit"])
     diag.next_experiment = _next_experiment(diag, cause, ties, fits)
     diag.candidates = [{"cause": c, "parameters": {k: _r(v, 5) for k, v in fits[c].parameters.items()},
                         "score": _r(scored[c]["misfit"], 5)} for c in ranking]
@@ -434,7 +437,7 @@ def _next_experiment(diag, cause, ties, fits):
     if cause == MECHANICS:
         return None            # the answer is calibrate, with its own protocol
     unpinned = _unpinned(diag, cause)
-    if not ties and not unpinned:
+    if not ties and not unpinned and diag.ambiguous is None:
         return None
     iv = {k: tuple(v) for k, v in diag.intervals.items()}
     exp = c.experiment(fits[cause].parameters, iv)
@@ -443,6 +446,8 @@ def _next_experiment(diag, cause, ties, fits):
                       f"explain these records equally well: " + exp["why"])
     elif unpinned:
         exp["why"] = f"the records do not pin {', '.join(unpinned)}: " + exp["why"]
+    else:
+        exp["why"] = "another start explains the records as well with other parameters: " + exp["why"]
     return exp
 
 
@@ -525,7 +530,7 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         nxt = [c for c in ranking if c != cause]
         if nxt:
             txt += f" The next best candidate, {nxt[0].replace('_', ' ')}, reaches only {scored[nxt[0]]['misfit']:.3g}."
-    alt = _ambiguous(diag.restarts, fits[cause].parameters, s["misfit"])
+    alt = diag.ambiguous
     unpinned = _unpinned(diag, cause)
     if alt is not None or unpinned:
         txt += " But these data do not pin the parameters down"
