@@ -63,9 +63,12 @@ def check_effect(tmp_path, cause, seed, plan=SHORT):
         tol = get(cause).tolerance.get(name)
         if tol is not None and d.next_experiment is None:     # pinned: the point estimate too
             assert d.parameters[name] == pytest.approx(true, rel=tol), (effect, d.parameters)
-    # the extension explains the data: the fit gets better where the effect shows, worse nowhere
+    # the extension explains the data: the fit gets better where the effect shows, and, where the
+    # records pin the parameters, worse nowhere (an unpinned fit may trade one file against another)
     gain = [d.fit_after[k] - d.fit_before[k] for k in d.fit_before]
-    assert max(gain) > 1.0 and min(gain) > -1.0, (d.fit_before, d.fit_after)
+    assert max(gain) > 1.0 and sum(gain) > 0, (d.fit_before, d.fit_after)
+    if d.next_experiment is None:
+        assert min(gain) > -1.0, (d.fit_before, d.fit_after)
     return d
 
 

@@ -80,7 +80,8 @@ def test_resonance_intervals_cover_the_truth():
     # the point estimate is poor, and the interval must be wide enough to hold the truth anyway
     rate, rows = coverage("resonance", range(1, 9), FAST)
     assert rate >= 0.8, rows
-    assert sum(r[1] == "resonance" or r[2] is not None for r in rows) >= 0.75 * len(rows)
+    named = {r[0] for r in rows if len(r) == 7}          # draws diagnosed as a resonance
+    assert len(named) >= 6, rows                            # the others: `none` (invisible), at most 2
 
 
 @pytest.mark.slow

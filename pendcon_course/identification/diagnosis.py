@@ -359,11 +359,14 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
 
 
 def _restart_starts(cand, p):
-    """The restarts of the chosen cause: its first parameter scaled by :data:`RESTART_FACTORS`, and
-    the cause's neutral values of its other parameters (a resonance fitted at its damping bound)."""
+    """The restarts of the chosen cause: its first parameter scaled by :data:`RESTART_FACTORS`, and,
+    when another parameter sits at its search bound (a resonance fitted at its damping bound), the
+    cause's neutral values of the others."""
     n0 = cand.names[0]
     out = [{n0: float(np.clip(p[n0] * f, cand.lower[0], cand.upper[0]))} for f in RESTART_FACTORS]
-    if len(cand.names) > 1 and cand.neutral:
+    at_bound = any(np.isclose(p[q.name], q.lower, rtol=1e-3) or np.isclose(p[q.name], q.upper, rtol=1e-3)
+                   for q in cand.params[1:])
+    if len(cand.names) > 1 and cand.neutral and at_bound:
         out.append({k: v for k, v in cand.neutral.items() if k != n0})
     return out
 

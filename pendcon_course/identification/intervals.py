@@ -128,7 +128,9 @@ def profile_intervals(cand, plant, records, n_fit, x_best, steps=None, tolerance
                 x = x_best + sign * t * ridge
                 x = np.clip(x, lo, hi)
                 r = chi.residual(x)
-                if others:              # one Gauss-Newton step of the others (the profile)
+                if others and float(r @ r) - chi.chi0 > DCHI2:
+                    # outside on the ridge: one Gauss-Newton step of the others (the profile) may
+                    # bring it inside (inside already, it could only go lower: not needed)
                     x2 = x.copy()
                     x2[others] = np.clip(x[others] - pinv_o @ r, lo[others], hi[others])
                     r2 = chi.residual(x2)
