@@ -5,7 +5,7 @@ inverse-dynamics fit against the truth, hand-computed floors and decisions."""
 import numpy as np
 import pytest
 
-from pendcon_course.causes import BASE_NAMES, CAUSE_NAMES, CAUSES, FITTED, get
+from pendcon_course.causes import BASE_NAMES, CAUSE_NAMES, FITTED, get
 from pendcon_course.extension import with_extension
 from pendcon_course.identification import selection as sel
 from pendcon_course.identification.candidates import extension_response
