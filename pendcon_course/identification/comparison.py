@@ -18,7 +18,7 @@ import numpy as np
 from ..dataio import Record
 from ..plant import Plant
 from ..mechanics import V_EPS
-from ..simulate import H_MAX, simulate
+from ..simulate import H_MAX, simulate, start_state
 
 __all__ = ["CHANNELS", "nrmse_fit", "simulate_record", "measured", "record_fit", "open_loop_step"]
 
@@ -55,16 +55,19 @@ def open_loop_step(plant: Plant) -> float:
 
 
 def simulate_record(plant: Plant, rec: Record, n: int | None = None) -> np.ndarray:
-    """Simulate ``plant`` driven by the record's ``u`` (ZOH at its sample_time) from rest at its
-    equilibrium; returns (phi, delta) as an (n, 2) array [rad] (noise-free, not quantised).
+    """Simulate ``plant`` driven by the record's ``u`` (and ``u2``, ZOH at its sample_time) from the
+    record's start (:func:`pendcon_course.simulate.start_state`: rest at its equilibrium, or its
+    measured start); returns the encoder readings (phi, delta) as an (n, 2) array [rad] (the plant's
+    encoder offsets added, noise-free, not quantised).
 
     ``n`` limits the run to the first ``n`` samples (the simulation is causal, so those samples are
     the same as in the full run).
     """
     u = rec.u if n is None else rec.u[:n]
-    res = simulate(plant, u=u, sample_time=rec.sample_time, equilibrium=rec.equilibrium,
-                   h=open_loop_step(plant))
-    out = np.column_stack([res.phi, res.delta])
+    u2 = rec.u2 if n is None else rec.u2[:n]
+    res = simulate(plant, u=u, u2=u2, sample_time=rec.sample_time, equilibrium=rec.equilibrium,
+                   x0=start_state(rec, plant.params, plant.config), h=open_loop_step(plant))
+    out = np.column_stack([res.phi_meas, res.delta_meas])
     if out.shape[0] < u.size:  # cannot happen open loop (no abort); keep the shapes honest anyway
         out = np.vstack([out, np.full((u.size - out.shape[0], 2), np.nan)])
     return out

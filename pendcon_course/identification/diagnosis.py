@@ -271,7 +271,7 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
         nfev = max_nfev if len(cand.names) > 1 else max(3, max_nfev // 2)
         fits[cand.cause], sims[cand.cause], scored[cand.cause] = fit_and_score(cand, nfev)
     mech_use = [j for j, r in enumerate(recs) if _uses("slow", r) and j in visible
-                and r.meta.get("start", "rest") == "rest"]
+                and getattr(r, "start", "rest") == "rest" and not np.any(getattr(r, "u2", 0.0))]
     if mech_use:
         mcand = mechanics_candidate(plant)
         uses[MECHANICS] = mech_use

@@ -15,7 +15,10 @@ no simulation. The torque constant k is the rig's: a gain error and all base par
 inverse are the same data (the ``gain`` cause, with one parameter, is preferred then).
 
 Only open-loop records sampled slower than :data:`pendcon_course.identification.diagnosis.
-FAST_SAMPLE_TIME` and starting at rest enter (the short kHz records carry no mechanics). The 95 %
+FAST_SAMPLE_TIME`, starting at rest and without a D2 torque ``u2`` enter (the short kHz records carry no
+mechanics; the psi equation above has no input). The rotor inertias behind gears are not fitted
+(they stay the profile's; on the course's rig they are zero), and the encoder offsets are the
+profile's. The 95 %
 intervals are the least-squares covariance with the residual's own variance, inflated by its
 integrated autocorrelation time (the filtered residual is not white).
 
@@ -130,9 +133,10 @@ def _rows(rec, n, plant):
     edge = int(round(EDGE_S / dt))
     if n < 4 * edge:
         return None
-    phi = _lowpass(np.asarray(rec.phi[:n], float), dt)
-    psi = \
-        _lowpass(np.asarray(rec.phi[:n], float) + np.asarray(rec.delta[:n], float), dt)
+    pp = plant.params          # true angles: the encoder offsets taken off (measured = true + offset)
+    phi_true = np.asarray(rec.phi[:n], float) - getattr(pp, "offset_phi", 0.0)
+    psi_true = phi_true + np.asarray(rec.delta[:n], float) - getattr(pp, "offset_delta", 0.0)
+    phi, psi = _lowpass(phi_true, dt), _lowpass(psi_true, dt)
     f1, s1 = np.gradient(phi, dt), np.gradient(psi, dt)
     f2, s2 = np.gradient(f1, dt), np.gradient(s1, dt)
     uf = _lowpass(_actuated(rec.u[:n], dt, plant), dt)
