@@ -57,6 +57,8 @@ AMBIGUOUS_MISFIT = 1.15
 """A restart whose held-out misfit is within this factor of the best counts as explaining the data
 "as well"; ``AMBIGUOUS_SPREAD`` is the relative parameter difference that makes it a different answer."""
 AMBIGUOUS_SPREAD = 0.25
+SHORT_HORIZON = 1.0
+"""[s] the ``parameters`` output-error fit first fits this much of each record (then all of it)."""
 FAST_SAMPLE_TIME = 1e-4
 """[s] records sampled at least this fast carry the high-frequency information (resonance); slower
 ones the low-frequency information (friction)."""
@@ -284,13 +286,22 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
             ys = [simulate_record(pl, r) for r in recs]
             sc = sel.score(ym, ys, ynom, sig, nfit, len(mcand.names))
         else:
-            fr, ys, sc = fit_and_score(mcand, max(3, max_nfev // 2), start)
+            # a long open-loop replay of wrong mechanics drifts out of phase (local optima): fit the
+            # first second of each record first, then the whole fit segments from there
+            short = [min(nfit[j], max(MIN_SAMPLES, int(round(SHORT_HORIZON / recs[j].sample_time))))
+                     for j in mech_use]
+            pre = fit_candidate(mcand, plant, [recs[j] for j in mech_use], [sig[j] for j in mech_use],
+                                short, points, max_nfev=max_nfev, start=start)
+            diag.n_sim[MECHANICS] = diag.n_sim.get(MECHANICS, 0) + pre.n_sim
+            fr, ys, sc = fit_and_score(mcand, max_nfev, pre.parameters)
         fits[MECHANICS], sims[MECHANICS], scored[MECHANICS] = fr, ys, sc
     cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
     if cause == "unexplained" and MECHANICS in fits:
         # mechanics off *and* an effect: refit the mechanics on top of the best input cause; if the
         # two together explain the data, the mechanics come first (calibrate, then diagnose again)
-        other = next((c for c in ranking if c != MECHANICS and get_cause(c).kind == "input"), None)
+        # (not the gain: a gain and all base parameters scaled by its inverse are the same records)
+        other = next((c for c in ranking if c not in (MECHANICS, "gain") and get_cause(c).kind == "input"),
+                     None)
         if other is not None:
             oc = get_cause(other)
             mc = mechanics_candidate(plant).combined(oc)
@@ -307,6 +318,7 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
                                        "parameters": {k: fr.parameters[k] for k in oc.names},
                                        "misfit": float(sc["misfit"])}
                 fr.parameters = {k: v for k, v in fr.parameters.items() if k not in oc.names}
+                fr.x = np.asarray(fr.x)[:len(fr.parameters)]   # the mechanics' coordinates only
                 fits[MECHANICS], sims[MECHANICS], scored[MECHANICS] = fr, ys, sc
                 diag.plants["mechanics_base"] = oc.apply(plant, diag.mechanics_with["parameters"])
                 uses[MECHANICS] = use

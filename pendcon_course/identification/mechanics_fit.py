@@ -227,9 +227,9 @@ def fit_mechanics(records: list, n_fit: list, plant) -> MechanicsFit:
     return MechanicsFit(out, iv, nominal, int(P.shape[0] + F.shape[0]))
 
 
-OUTPUT_ERROR_NAMES = ("J1", "J2", "b", "a1", "a2", "r_phi_c", "r_phi_v")
-"""The base parameters the ``parameters`` cause refines by output error (the friction of joint 2 is
-too small to show in the course's records and keeps its value)."""
+OUTPUT_ERROR_NAMES = BASE_NAMES
+"""The base parameters the ``parameters`` cause refines by output error: all of them (the friction of
+joint 2 sets how fast the upper link's swing decays: a long step shows it)."""
 SEARCH_FACTOR = 5.0
 """The output-error search spans the rig's value / 5 to x 5 for every base parameter."""
 
