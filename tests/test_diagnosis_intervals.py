@@ -89,3 +89,23 @@ def test_delay_and_gain_intervals_cover_the_truth():
     r1, rows1 = coverage("delay", range(1, 11), SLOW)
     r2, rows2 = coverage("gain", range(1, 11), SLOW)
     assert min(r1, r2) >= 0.8, (rows1, rows2)
+
+
+@pytest.mark.slow
+def test_parameters_intervals_cover_the_drawn_rigs_base_parameters():
+    # drawn rigs (no effect, exact) diagnosed against the course's profile from the two slow records:
+    # the changed base parameters' intervals hold the drawn rig's values
+    from pendcon_course.identification import diagnose
+    from pendcon_course.identification.mechanics_fit import base_parameters
+    hits, rows = [], []
+    for seed in range(5, 10):
+        rig_params = drawn("parameters", seed)[0]
+        rig = ReferenceRig(seed=seed, effect=Effect("none"), deviations={}, params=rig_params)
+        recs = section_ii_experiments(rig, SLOW)
+        d = diagnose(list(recs.values()), params=NOMINAL)
+        assert d.cause == "parameters", d.evidence
+        truth = base_parameters(rig_params)
+        for k, (lo, hi) in d.intervals.items():
+            hits.append(lo <= truth[k] <= hi)
+            rows.append((seed, k, truth[k], lo, hi))
+    assert np.mean(hits) >= 0.85, rows

@@ -27,7 +27,8 @@ The nominal model is kept (``none``) when its validation misfit is below :data:`
 variances. Otherwise a candidate is *accepted* when it is significant, better than nominal by the AIC,
 reduces the validation misfit by at least :data:`MIN_RELATIVE_GAIN` (relevance) and leaves at most
 :data:`EXPLAINED_MISFIT` floor variances (it explains the data, not only part of them). Accepted
-candidates within :data:`TIE_RATIO` of the best misfit explain the data equally well: the one with the
+candidates within :data:`TIE_RATIO` of the best misfit (or all below :data:`FLOOR_TIE`) explain the
+data equally well: the one with the
 fewest parameters is the diagnosis (a gain error and all mechanics scaled by its inverse are the same
 data), the others are its ties. Without an accepted candidate, ``parameters`` (the mechanics
 themselves) is still the diagnosis when it is significant and removes at least :data:`MECHANICS_GAIN`
@@ -39,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["FIT_FRACTION", "Z_SIGNIFICANT", "MIN_RELATIVE_GAIN", "NONE_MISFIT", "TIE_RATIO",
-           "EXPLAINED_MISFIT", "MECHANICS_GAIN", "DEFAULT_TOLERANCE", "noise_sigma", "response_rms",
+           "EXPLAINED_MISFIT", "MECHANICS_GAIN", "FLOOR_TIE", "DEFAULT_TOLERANCE", "noise_sigma", "response_rms",
            "floor_sigma", "split", "Score", "score", "decide"]
 
 FIT_FRACTION = 0.7
@@ -49,6 +50,10 @@ NONE_MISFIT = 4.0
 EXPLAINED_MISFIT = 12.0
 TIE_RATIO = 1.10
 MECHANICS_GAIN = 0.75
+FLOOR_TIE = 1.5
+"""Candidates that both leave at most this many floor variances explain the data to within the floor
+alike: they tie whatever their ratio (the simplest is named: joint-1 friction or a gain, not all the
+mechanics that contain them)."""
 DEFAULT_TOLERANCE = 0.02
 """Relative model error [-] the rig's model is allowed by default: 2 % of the response. The course's
 rig model leaves 1.7-2.1 % on the long step (its documented parameter deviations of 1-10 %); a real
@@ -126,7 +131,8 @@ def decide(nominal: Score, scored: dict, mechanics: str = "parameters") -> tuple
             return mechanics, ranking, []
         return "unexplained", ranking, []
     best = accepted[0]
-    near = [c for c in accepted if scored[c]["misfit"] <= TIE_RATIO * scored[best]["misfit"]]
+    near = [c for c in accepted
+            if scored[c]["misfit"] <= max(TIE_RATIO * scored[best]["misfit"], FLOOR_TIE)]
     chosen = min(near, key=lambda c: (scored[c]["n_params"], scored[c]["misfit"]))
     ties = [c for c in near if c != chosen]
     return chosen, ranking, ties
