@@ -24,7 +24,8 @@ segment*. For the nominal model and for each fitted candidate:
   significant when ``z > Z_SIGNIFICANT``.
 
 The nominal model is kept (``none``) when its validation misfit is below :data:`NONE_MISFIT` floor
-variances. Otherwise a candidate is *accepted* when it is significant, better than nominal by the AIC,
+variances and no single record's is above :data:`EXPLAINED_MISFIT` (an effect one record shows
+strongly is not averaged away by records that cannot see it). Otherwise a candidate is *accepted* when it is significant, better than nominal by the AIC,
 reduces the validation misfit by at least :data:`MIN_RELATIVE_GAIN` (relevance) and leaves at most
 :data:`EXPLAINED_MISFIT` floor variances (it explains the data, not only part of them). Accepted
 candidates within :data:`TIE_RATIO` of the best misfit (or all below :data:`FLOOR_TIE`) explain the
@@ -50,10 +51,10 @@ NONE_MISFIT = 4.0
 EXPLAINED_MISFIT = 12.0
 TIE_RATIO = 1.10
 MECHANICS_GAIN = 0.75
-FLOOR_TIE = 1.5
-"""Candidates that both leave at most this many floor variances explain the data to within the floor
-alike: they tie whatever their ratio (the simplest is named: joint-1 friction or a gain, not all the
-mechanics that contain them)."""
+FLOOR_TIE = 2.0
+"""Candidates that both leave at most this many floor variances (residual RMS within about 1.4 floors)
+explain the data alike: they tie whatever their ratio (the simplest is named: joint-1 friction or a
+gain, not all the mechanics that contain them)."""
 DEFAULT_TOLERANCE = 0.02
 """Relative model error [-] the rig's model is allowed by default: 2 % of the response. The course's
 rig model leaves 1.7-2.1 % on the long step (its documented parameter deviations of 1-10 %); a real
@@ -116,7 +117,7 @@ def score(y_meas: list, y_sim: list, y_nom: list, sigmas: list, n_fit: list, n_p
 def decide(nominal: Score, scored: dict, mechanics: str = "parameters") -> tuple[str, list, list]:
     """(cause, ranking of causes best first by validation misfit, causes tied with the chosen one)."""
     ranking = sorted(scored, key=lambda c: scored[c]["misfit"])
-    if nominal["misfit"] <= NONE_MISFIT:
+    if nominal["misfit"] <= NONE_MISFIT and max(nominal.get("per_record") or [0.0]) <= EXPLAINED_MISFIT:
         return "none", ranking, []
 
     def significant(c):
