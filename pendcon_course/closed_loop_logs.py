@@ -50,6 +50,12 @@ def logs_main(prog: str, description: str, recordings, generate, argv=None) -> i
     unknown = [n for n in args.names if n not in recordings]
     if unknown:
         ap.error(f"unknown recording {unknown[0]!r}: use one of {', '.join(recordings)}")
+    from .rigs import course_rig_error
+
+    refusal = course_rig_error(prog)
+    if refusal:
+        print(f"error: {refusal}", file=sys.stderr)
+        return 2
     try:
         paths = generate(args.out, args.names or None)
     except OSError as exc:

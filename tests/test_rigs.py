@@ -142,3 +142,15 @@ def test_torque_rig_without_u_max_has_no_limit(tmp_path):
         pytest.skip("the model has no torque input yet")
     prof = rigs.load(_write(tmp_path, 'pendcon-rig = 1\ninput = "torque"\n'))
     assert prof.input == "torque" and math.isinf(prof.parameters.u_max)
+
+
+def test_regenerating_the_course_data_refuses_another_rig(tmp_path):
+    """data/ is made by the course's own reference rig: with another rig active the regeneration commands
+    refuse (one line, exit 2) instead of writing another rig's recordings over the course's."""
+    path = rigs.bundled("strong_motor").path
+    for module in ("pendcon_course.identification.regenerate", "pendcon_course.designs.recordings",
+                   "pendcon_course.oscillatory.recordings"):
+        e = {**os.environ, rigs.ENV: path}
+        proc = subprocess.run([sys.executable, "-m", module, "--out" if "recordings" in module else "--data",
+                               str(tmp_path)], capture_output=True, text=True, cwd=ROOT, env=e, timeout=120)
+        assert proc.returncode == 2 and "PENDCON_RIG" in proc.stderr and not list(tmp_path.iterdir()), module

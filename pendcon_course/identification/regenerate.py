@@ -73,6 +73,12 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=BUNDLED_SEED)
     ap.add_argument("--extension", default=EXTENSION_FILE, help="where to write the identified H(s)")
     args = ap.parse_args(argv)
+    from ..rigs import course_rig_error
+
+    refusal = course_rig_error("python -m pendcon_course.identification.regenerate")
+    if refusal:
+        print(f"error: {refusal}", file=sys.stderr)
+        return 2
     try:
         paths = write_data(args.data, args.seed)
         for p in paths:

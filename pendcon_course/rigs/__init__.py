@@ -33,7 +33,8 @@ Traceback (most recent call last):
 pendcon_course.rigs.RigError: x.toml: parameter 'm1' = -1.0 kg: a mass must be finite and >= 0
 """
 from .profile import (BUNDLED, ENV, FORMAT, RigError, RigProfile, active, active_path, bundled, course,
-                      dumps, load, loads, save, show)
+                      course_rig_error, dumps, load, loads, save, show)
 
 __all__ = ["RigError", "RigProfile", "load", "loads", "active", "active_path", "course", "bundled",
+           "course_rig_error",
            "BUNDLED", "dumps", "save", "show", "ENV", "FORMAT"]

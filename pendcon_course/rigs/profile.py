@@ -181,6 +181,16 @@ def active_path() -> str | None:
     return value or None
 
 
+def course_rig_error(what: str) -> str | None:
+    """The one-line refusal for ``what`` (a command that writes the course's own recordings from the
+    course's reference rig) while another rig is active; None when the course's rig is active."""
+    path = active_path()
+    if path is None:
+        return None
+    return (f"{what} writes the course's bundled recordings, made by the course's own reference rig; "
+            f"PENDCON_RIG names another rig ({path}): unset it first")
+
+
 def active() -> RigProfile:
     """The active profile: ``$PENDCON_RIG`` (set by ``--rig FILE`` on the command line) or the course's."""
     path = active_path()
