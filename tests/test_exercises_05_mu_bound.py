@@ -1,11 +1,9 @@
 """Exercise 05b (mu upper bound by D-scaling): solution, student version, typical wrong bounds."""
-import os
-
 import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex05_mu_bound import check_mu_upper_bound, fresh_cases, problem
 from pendcon_course.robust.mu import mu_lower, mu_upper
 
@@ -14,13 +12,11 @@ NB = "ex05_mu_bound.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob", ""])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
 
 
 def test_problem_is_the_course_closed_loop_at_a_personal_frequency():

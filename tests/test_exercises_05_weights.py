@@ -1,10 +1,8 @@
 """Exercise 05a (weights to a specification): the solution passes for several ids, the student version
 says NOT YET without a traceback, typical wrong weights get the intended hint."""
-import os
-
 import pytest
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex05_weights import check_weights_meet_spec, specification
 from pendcon_course.robust.weights import DEFAULT_WEIGHTS
 
@@ -13,14 +11,11 @@ NB = "ex05_weights.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob"])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed
-    assert "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
 
 
 def test_specification_is_personal_and_within_its_ranges():

@@ -1,10 +1,8 @@
 """Exercise 06b (largest all-pass a controller takes): solution, student version, wrong answers."""
-import os
-
 import numpy as np
 import pytest
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex06_allpass_margin import _stable, check_largest_allpass, reference_margin
 
 NB = "ex06_allpass_margin.ipynb"
@@ -12,13 +10,11 @@ NB = "ex06_allpass_margin.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob"])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
 
 
 def test_reference_margin_brackets_the_loss_of_stability():

@@ -6,7 +6,8 @@ import control as ct
 import nbformat
 import pytest
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from pendcon_course.exercises.build import ROOT
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex06_dk_history import allpass_time_constant, check_w_delta_cover
 from pendcon_course.robust.uncertainty import w_delta
 
@@ -15,13 +16,11 @@ NB = "ex06_dk_history.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob", "carol"])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet_and_hides_the_rubric():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
     nb = nbformat.read(os.path.join(ROOT, "exercises", NB), as_version=4)
     text = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade") and c.cell_type == "markdown"]
     assert len(text) == 1 and "Rubric" not in text[0].source and "YOUR ANSWER HERE" in text[0].source

@@ -1,10 +1,8 @@
 """Exercise 07a (notch weight for a variant spring): solution, student version, wrong notches."""
-import os
-
 import numpy as np
 import pytest
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex07_notch import check_notch_design, spring_parameters
 from pendcon_course.oscillatory import spring_frequency
 
@@ -13,13 +11,11 @@ NB = "ex07_notch.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob", "carol"])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
 
 
 def test_spring_is_personal_and_away_from_the_course_spring():

@@ -1,10 +1,8 @@
 """Exercise 07b (the spring mode from a run): solution, student version, wrong units and definitions."""
-import os
-
 import numpy as np
 import pytest
 
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex07_spring_mode import check_spring_mode, runs
 
 NB = "ex07_spring_mode.ipynb"
@@ -12,13 +10,11 @@ NB = "ex07_spring_mode.ipynb"
 
 @pytest.mark.parametrize("sid", ["alice", "bob"])
 def test_solution_passes(sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", NB), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(NB, sid)
 
 
 def test_student_version_says_not_yet():
-    shown = run_notebook(os.path.join(ROOT, "exercises", NB), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(NB)
 
 
 def test_runs_include_a_growing_and_decaying_spring():

@@ -1,6 +1,5 @@
 """Exercises 08a/08b (recordings on the student's simulated rig): solutions, student versions, and
 handed-in files that are incomplete, of the wrong experiment, edited or of another controller."""
-import os
 import warnings
 
 import numpy as np
@@ -9,7 +8,7 @@ import pytest
 from pendcon_course import dataio
 from pendcon_course.designs import h2
 from pendcon_course.exercises import ex08_record_closed_loop as cl
-from pendcon_course.exercises.build import ROOT, run_notebook
+from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex08_record_step import check_step_log, specification, variant_rig
 from pendcon_course.rig import RigWarning, connect
 
@@ -17,14 +16,12 @@ from pendcon_course.rig import RigWarning, connect
 @pytest.mark.parametrize("nb", ["ex08_record_step.ipynb", "ex08_record_closed_loop.ipynb"])
 @pytest.mark.parametrize("sid", ["alice", "bob", ""])
 def test_solutions_pass(nb, sid):
-    shown = run_notebook(os.path.join(ROOT, "solutions", nb), sid)
-    assert len(shown) == 1 and shown[0].passed, shown
+    assert_solution_passes(nb, sid)
 
 
 @pytest.mark.parametrize("nb", ["ex08_record_step.ipynb", "ex08_record_closed_loop.ipynb"])
 def test_student_versions_say_not_yet(nb):
-    shown = run_notebook(os.path.join(ROOT, "exercises", nb), "alice")
-    assert len(shown) == 1 and not shown[0].passed and "NotImplementedError" in str(shown[0])
+    assert_student_version_not_yet(nb)
 
 
 def _step(tmp_path, sid="alice", **change):
