@@ -195,18 +195,28 @@ def _typed_meta(path, meta, metaline):
     return typed
 
 
+def read_bytes(path, what: str = "data file", error=None, missing: str = "no such file") -> bytes:
+    """A file's bytes, or one line naming it and why it cannot be read (``error``, default DataError).
+
+    ``what`` names the kind of file ("is a directory, not a data file"); ``missing`` is the message
+    for a file that does not exist.
+    """
+    error = DataError if error is None else error
+    try:
+        with open(path, "rb") as fh:
+            return fh.read()
+    except FileNotFoundError:
+        raise error(f"{path}: {missing}") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a directory, not a {what}") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror or exc})") from None
+
+
 def load(path) -> Record:
     """Read and validate one CONTRACT CSV file; raise :class:`DataError` (one line) if unusable."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except FileNotFoundError:
-        _fail(path, "no such file")
-    except IsADirectoryError:
-        _fail(path, "is a directory, not a data file")
-    except OSError as exc:
-        _fail(path, f"cannot read ({exc.strerror or exc})")
+    raw = read_bytes(path)
     if not raw.strip():
         _fail(path, "empty file")
     if b"\x00" in raw:

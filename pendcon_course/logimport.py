@@ -153,14 +153,9 @@ def read_log(path) -> tuple[list[str], dict, list[int]]:
     """
     path = os.fspath(path)
     try:
-        with open(path, "r", encoding="utf-8-sig", newline="") as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise DataError(f"{path}: no such file") from None
+        text = dataio.read_bytes(path, "log").decode("utf-8-sig")
     except UnicodeDecodeError:
         raise DataError(f"{path}: not UTF-8 text (a log must be a CSV text file)") from None
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read ({exc.strerror or exc})") from None
     lines = text.splitlines()
     n = 0
     while n < len(lines) and (not lines[n].strip() or lines[n].lstrip().startswith("#")):

@@ -7,7 +7,7 @@ import os
 import tomllib
 from dataclasses import dataclass, fields
 
-from ..dataio import DataError
+from ..dataio import DataError, read_bytes
 
 __all__ = ["RigError", "RigProfile", "load", "loads", "active", "active_path", "course", "bundled",
            "BUNDLED", "dumps", "save", "show", "ENV", "FORMAT"]
@@ -151,15 +151,7 @@ def loads(text: str | bytes, path: str = "<string>") -> RigProfile:
 def load(path) -> RigProfile:
     """Read and validate one profile file; raise :class:`RigError` (one line) if unusable."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except FileNotFoundError:
-        raise RigError(f"{path}: no such rig profile") from None
-    except IsADirectoryError:
-        raise RigError(f"{path}: is a directory, not a rig profile") from None
-    except OSError as exc:
-        raise RigError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    raw = read_bytes(path, "rig profile", RigError, missing="no such rig profile")
     return loads(raw, path)
 
 
