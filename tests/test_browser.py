@@ -135,6 +135,9 @@ def test_exercise_gives_feedback_in_the_browser(lab, browser):
         nb.run_all()
         text = nb.text()
         assert "NOT YET" in text and "your function still raises NotImplementedError" in text, text[-800:]
-        assert nb.errors() == []
+        # a grade cell that is not yet passed raises (nbgrader scores it 0): its error output must be
+        # the grader's feedback itself, never a Python traceback
+        errors = nb.errors()
+        assert errors and all("NOT YET" in e and "Traceback" not in e for e in errors), errors
     finally:
         nb.close()

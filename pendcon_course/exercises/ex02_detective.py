@@ -7,9 +7,8 @@ with
 
 * a hidden effect drawn from the student's id (:func:`variant`): one of ``resonance``, ``delay``,
   ``actuator_lag``, ``gain``, ``friction``, ``none``, its parameters uniform in the ranges of
-  :data:`RANGES` (the course's :data:`~pendcon_course.refrig.EFFECT_RANGES`, except that a gain or
-  a friction scale within 12 % / 40 % of 1 is not drawn: the Sect. II data could not tell it from
-  ``none``);
+  :data:`RANGES` (ranges the Sect. II protocol can see; a gain or a friction scale within 12 % / 40 %
+  of 1 is not drawn: the Sect. II data could not tell it from ``none``);
 * its own small parameter deviations (:data:`DEVIATION_SPREAD`) and its own encoder jitter.
 
 Graders:
@@ -34,7 +33,7 @@ from ..dataio import Record
 from ..identification.comparison import simulate_record
 from ..parameters import NOMINAL
 from ..plant import Plant
-from ..refrig import EFFECT_RANGES, Effect, ReferenceRig
+from ..refrig import Effect, ReferenceRig
 from .checks import Feedback, call
 from .variant import rng as variant_rng
 
@@ -47,14 +46,16 @@ CAUSES = ("resonance", "delay", "actuator_lag", "gain", "friction", "none")
 """The causes a variant is drawn from, with equal probability."""
 
 RANGES = {
-    "resonance": dict(EFFECT_RANGES["resonance"]),
-    "delay": {"tau": EFFECT_RANGES["delay"]["tau"]},
-    "actuator_lag": {"T": EFFECT_RANGES["actuator_lag"]["T"]},
+    "resonance": {"omega": (1500.0, 4000.0), "damping": (0.02, 0.1), "k": (30.0, 300.0)},
+    "delay": {"tau": (0.005, 0.030)},
+    "actuator_lag": {"T": (0.005, 0.030)},
     "gain": {"factor": ((0.70, 0.88), (1.12, 1.30))},
     "friction": {"scale": ((0.5, 0.6), (1.4, 3.0))},
 }
-"""Parameter ranges [SI]: one interval, or two (one of them chosen with probability proportional to
-its length). ``friction`` draws a ``scale`` of the nominal joint-1 friction (r_c, r_v)."""
+"""Parameter ranges [SI], uniform: one interval, or two (one of them chosen with probability proportional
+to its length). Fixed here, not the diagnosis tests' wider draws (resonances up to 20000 rad/s and
+dampings up to 0.5, which the Sect. II protocol cannot always see): a detective's case must be
+solvable from the protocol, and the tolerances below were derived on these ranges. ``friction`` draws a ``scale`` of the nominal joint-1 friction (r_c, r_v)."""
 
 DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_psi_v": 0.10}
 """Each rig's parameters deviate from nominal by a factor uniform in 1 +- these (the size of the
