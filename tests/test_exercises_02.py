@@ -1,23 +1,13 @@
-"""Graders of the exercises of notebook 02: the NRMSE fit, the detective, delay or lag.
+"""Graders of the exercises of notebook 02: the detective, delay or lag (the NRMSE fit: tests/test_exercises.py).
 
 Typical wrong answers get the intended hint; the detective's truth depends on the student id; its
 tolerances cover the course's own diagnosis (:func:`tolerance_study`, slow)."""
 import numpy as np
 import pytest
 
-from pendcon_course.exercises import check_nrmse
 from pendcon_course.exercises import ex02_delay_vs_lag as dl
 from pendcon_course.exercises import ex02_detective as det
 from tests.test_exercises import solution_ns
-
-
-def test_nrmse_checker_names_typical_mistakes():
-    ok = lambda y, yh: 100 * (1 - np.linalg.norm(y - yh) / np.linalg.norm(y - np.mean(y)))  # noqa: E731
-    assert check_nrmse(ok)
-    assert "percent" in str(check_nrmse(lambda y, yh: ok(y, yh) / 100))
-    assert "not |y|" in str(check_nrmse(lambda y, yh: 100 * (1 - np.linalg.norm(y - yh) / np.linalg.norm(y))))
-    r2 = lambda y, yh: 100 * (1 - np.sum((y - yh) ** 2) / np.sum((y - np.mean(y)) ** 2))  # noqa: E731
-    assert "R^2" in str(check_nrmse(r2))
 
 
 # --- the detective ---------------------------------------------------------------------------------
