@@ -128,6 +128,20 @@ def named_from_base(start: dict, base: dict, check: bool = True):
         f"adjusted: START's rotor inertias, gears or masses are too far from this rig's")
 
 
+def _link(s, q, m, l, J, rep):
+    """(m, l, J_S) of one link reproducing its two base terms s = m l [kg m] and q = J_S + m l^2
+    [kg m^2]; ``rep`` says which named parameter carries s: "l" (keep m), "m" (keep l) or "J" (keep
+    J_S, so l = (q - J_S)/s); J_S then takes up the rest of q."""
+    if rep == "l":
+        l = s / m
+    elif rep == "m":
+        m = s / l
+    else:
+        l = (q - J) / s
+        m = s / l
+    return m, l, q - m * l ** 2
+
+
 def _adjust(start, base, choice):
     n = dict(start)
     rep2, rep1 = choice
@@ -139,25 +153,11 @@ def _adjust(start, base, choice):
     jr2 = float(n["J_rotor2"])
     s2 = base["a2"] / G                                  # m2 l2
     q2 = base["M22"] - jr2 * g2 ** 2                     # J2S + m2 l2^2
-    if rep2 == "l2":
-        n["l2"] = s2 / n["m2"]
-    elif rep2 == "m2":
-        n["m2"] = s2 / n["l2"]
-    else:
-        n["l2"] = (q2 - n["J2S"]) / s2
-        n["m2"] = s2 / n["l2"]
-    n["J2S"] = q2 - n["m2"] * n["l2"] ** 2
+    n["m2"], n["l2"], n["J2S"] = _link(s2, q2, n["m2"], n["l2"], n["J2S"], rep2[0])
     n["L"] = base["b"] * G / base["a2"]
     s1 = base["a1"] / G - n["m2"] * n["L"]              # m1 l1
     q1 = base["M11"] - n["m2"] * n["L"] ** 2 - jr1 * g1 ** 2 - jr2 * (1 - g2) ** 2   # J1S + m1 l1^2
-    if rep1 == "l1":
-        n["l1"] = s1 / n["m1"]
-    elif rep1 == "m1":
-        n["m1"] = s1 / n["l1"]
-    else:
-        n["l1"] = (q1 - n["J1S"]) / s1
-        n["m1"] = s1 / n["l1"]
-    n["J1S"] = q1 - n["m1"] * n["l1"] ** 2
+    n["m1"], n["l1"], n["J1S"] = _link(s1, q1, n["m1"], n["l1"], n["J1S"], rep1[0])
     reps.update({"a2": "m2" if rep2 == "m2" else "l2", "b": "L", "a1": "m1" if rep1 == "m1" else "l1",
                  "M22": "m2" if rep2 == "J2S" else "J2S", "M11": "m1" if rep1 == "J1S" else "J1S"})
     if n.get("input", "voltage") != "torque":
