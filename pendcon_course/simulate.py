@@ -7,7 +7,8 @@ Signal flow (paper's conventions, CONTRACT's sign)::
 
 * ``u`` is the commanded amplifier input [V] (what the CSV's ``u`` column holds, d included),
 * ``d`` the known injected input disturbance [V] (the paper's 6 V),
-* ``i`` the motor current k_i u_eff [A],
+* ``i`` the motor current [A]: torque / c_a, i.e. k_i u_eff on a voltage rig and u_eff / c_a on a
+  torque rig (u_eff is then the torque at D1 [N m]),
 * ``u2`` a known torque at D2 [N m] (a motor at the elbow; no actuator chain),
 * encoder readings are true angles + the plant's encoder offsets (``SimResult.phi_meas``).
 
@@ -53,7 +54,7 @@ class SimResult:
     d: np.ndarray           # [V] known injected disturbance
     u_sat: np.ndarray       # [V] after the +-u_max limit
     u_eff: np.ndarray       # [V] at the end of the actuator chain (torque = k u_eff)
-    i: np.ndarray           # [A] motor current k_i u_eff
+    i: np.ndarray           # [A] motor current = torque at D1 / c_a (k_i u_eff on a voltage rig)
     x: np.ndarray           # mechanical state (phi, phi_dot, psi, psi_dot[, z, z_dot]) [rad, rad/s, m]
     y_meas: np.ndarray      # (delta, phi) as the encoders read them (true + offset, noise and
                             # quantisation when asked for), absolute [rad]: what the controller saw
@@ -288,9 +289,14 @@ class Simulator:
         d_log = d[:rows] if self.mode != _kernel.MODE_OPEN else np.zeros(rows)
         y_meas = s[:, [_kernel.G_Y_DELTA, _kernel.G_Y_PHI]]
         return SimResult(t=log_t[:rows], u=s[:, _kernel.G_U_CMD], d=d_log, u_sat=s[:, _kernel.G_U_SAT],
-                         u_eff=s[:, _kernel.G_U_EFF], i=self.plant.params.k_i * s[:, _kernel.G_U_EFF],
+                         u_eff=s[:, _kernel.G_U_EFF], i=self._current(s[:, _kernel.G_U_EFF]),
                          x=log_x[:rows], y_meas=y_meas, h=self.h, aborted=self.aborted,
                          u2=u2[:rows].copy())
+
+    def _current(self, u_eff: np.ndarray) -> np.ndarray:
+        """Motor current [A] = torque k u_eff [N m] / c_a [N m/A]; k = c_a k_i on a voltage rig."""
+        p = self.plant.params
+        return (p.k / p.c_a) * u_eff
 
     def _int_settings(self, n_steps: int, k0: int) -> np.ndarray:
         li = np.zeros(_kernel.N_I, dtype=np.int64)

@@ -150,8 +150,20 @@ def test_unlimited_torque_rig():
     assert plant.actuator.u_max is None and plant.linear().nstates == 4
     r = simulate(plant, u=np.full(50, 50.0), sample_time=1e-3)
     assert np.all(r.u_sat == 50.0) and np.all(r.u_eff == 50.0)
+    # the current is the torque over the torque constant (50 N m / c_a), not k_i times a torque
+    np.testing.assert_allclose(r.i, 50.0 / p.c_a, rtol=1e-12)
     inf = Plant.nominal(params=p.with_(u_max=float("inf")))
     assert inf.actuator.u_max is None
+
+
+def test_current_is_torque_over_torque_constant_on_both_rig_kinds():
+    """The same torque gives the same current on a voltage rig and its torque-input twin."""
+    volt = Plant.nominal(params=NOMINAL)
+    torque = Plant.nominal(params=NOMINAL.with_(input="torque", u_max=None))
+    rv = simulate(volt, u=np.full(400, 2.0), sample_time=1e-3)
+    np.testing.assert_allclose(rv.i, NOMINAL.k_i * rv.u_eff, rtol=1e-12)
+    rt = simulate(torque, u=NOMINAL.k * rv.u_eff, sample_time=1e-3)
+    np.testing.assert_allclose(rt.i, rt.u_eff / NOMINAL.c_a, rtol=1e-12)
 
 
 def test_cli_simulate_uses_the_measured_start_u2_and_offsets(tmp_path, monkeypatch):
