@@ -63,3 +63,22 @@ def test_mu_controller_is_robust_where_hinf_is_not(hinf, mu):
     assert not h_all["survives"]
     assert m_all["survives"] and m_all["peak_phi"] < 1.3 * m_ext["peak_phi"]
     assert ev.is_stable(mu.K, ev.evaluation_plants()["allpass"])
+
+
+def test_output_disturbance_channel_cannot_go_below_w1(hinf, mu):
+    """Why the defaults weigh the input disturbance heavily (W_d = 1000, robust/weights.py): with one
+    input and two outputs G K has rank one, so S_o = (I + G K)^-1 keeps the eigenvalue 1 and
+    sigma_max(W1 S_o)(j w) >= |w1(j w)| at every frequency, for any controller. Checked on both Sect. IV
+    designs and on pole placement."""
+    import control as ct
+    from pendcon_course.designs import pole_placement
+    from pendcon_course.robust.genplant import design_plant
+    G = design_plant()
+    w = np.logspace(-3, 3, 61)
+    Gw = ct.frequency_response(G, w).complex              # (2, 1, n)
+    for K in (hinf.K, mu.K, pole_placement().K):
+        Kw = ct.frequency_response(K, w).complex           # (1, 2, n)
+        for i in range(w.size):
+            So = np.linalg.inv(np.eye(2) + Gw[:, :, i] @ Kw[:, :, i])
+            assert np.min(np.abs(np.linalg.eigvals(So) - 1.0)) < 1e-8
+            assert np.linalg.svd(So, compute_uv=False)[0] >= 1.0 - 1e-9   # so sigma(W1 S_o) >= |w1|

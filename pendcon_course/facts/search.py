@@ -22,9 +22,10 @@ profile). Run (single process; minutes, not hours)::
     nice -n 10 python -m pendcon_course.facts.search --seed 1 --rigs 24 --top 3 --tunings 10 \
         --out paper_facts.toml --json search.json
 
-``--tradeoff`` prints instead the Sect. IV weight grid (:func:`tradeoff_sect4`) that shows why the
-T_i roll-off, the all-pass degradation of H-infinity, mu's nominal performance and its robust
-performance do not hold together on the course's rig.
+``--tradeoff`` prints instead the Sect. IV weight grid (:func:`tradeoff_sect4`): the T_i roll-off, the
+all-pass degradation of H-infinity, mu's nominal performance and its robust performance over the
+H-infinity and mu weights (with the former W_d = 30 the last two did not hold together on the
+course's rig; with the course's W_d = 1000 they do).
 """
 from __future__ import annotations
 
@@ -76,11 +77,12 @@ def draw_rig(rng, start: PlantParameters, spread: float = 1.3) -> PlantParameter
 
 def draw_sect4(rng, base: Tuning) -> Tuning:
     """Random Sect. IV settings: H-infinity k1 200..1000, k2 1e4..6e4 V/rad, w_N 50..150 rad/s (the
-    W2 corner that sets the T_i roll-off), W_d 15..60 V; mu weights = H-infinity's with k1, k2
-    scaled by 1..3 and w_N by 0.3..1; D-K with 0.5 % or 2 % suboptimal K steps, D-scales of order
-    <= 2 or <= 4."""
+    W2 corner that sets the T_i roll-off), W_d 15..2000 V (log-uniform: from where the output
+    disturbance dominates the cost to where the input disturbance does, see ``robust/weights.py``);
+    mu weights = H-infinity's with k1, k2 scaled by 1..3 and w_N by 0.3..1; D-K with 0.5 % or 2 %
+    suboptimal K steps, D-scales of order <= 2 or <= 4."""
     h = base.hinf.with_(k1=_logu(rng, 200, 1000), k2=_logu(rng, 1e4, 6e4), w_N=_logu(rng, 50, 150),
-                        W_d=_logu(rng, 15, 60))
+                        W_d=_logu(rng, 15, 2000))
     s = _logu(rng, 1.0, 3.0)
     m = h.with_(k1=h.k1 * s, k2=h.k2 * s * _logu(rng, 0.5, 2.0), w_N=h.w_N * _logu(rng, 0.3, 1.0))
     opts = (("suboptimal", float(rng.choice([0.005, 0.02]))), ("max_order", int(rng.choice([2, 4]))))
@@ -157,16 +159,19 @@ def search(seed: int = 0, rigs: int = 24, top: int = 3, tunings: int = 10, start
                      "facts": facts_json(best["facts"], best["name"], tuning=best["tuning"])}}
 
 
-HINF_GRID = {"k1": (400.0, 1000.0, 2500.0), "k2": (5e3, 1.5e4, 4e4), "w_N": (60.0, 100.0), "W_d": (10.0, 30.0)}
-"""The H-infinity weights of :func:`tradeoff_sect4` (W2 corners that give about -80 dB/decade)."""
-MU_GRID = {"k1": (300.0, 600.0, 1200.0), "k2": (1e4, 4e4), "w_N": (10.0, 40.0, 100.0), "W_d": (15.0, 30.0)}
-"""The mu performance weights of :func:`tradeoff_sect4`."""
+HINF_GRID = {"k1": (400.0, 500.0, 800.0), "W_d": (30.0, 300.0, 1000.0), "k2": (1.2e4, 4e4), "w_N": (10.0, 100.0)}
+"""The H-infinity weights of :func:`tradeoff_sect4` (each changed from the course's defaults): the
+former defaults (k1 400, W_d 30, k2 1.2e4, w_N 10), the W2 corner that gives about -80 dB/decade, and
+the disturbance weight W_d that decides which channel the cost is about."""
+MU_GRID = {"k1": (400.0, 500.0, 650.0, 800.0), "W_d": (30.0, 300.0, 1000.0)}
+"""The mu performance weights of :func:`tradeoff_sect4` (W2 at the course's k2 = 4e4, w_N = 100)."""
 
 
 def tradeoff_sect4(params: PlantParameters = NOMINAL, log=None) -> dict:
-    """Why IV.2-IV.4 and IV.6 conflict: each H-infinity design of :data:`HINF_GRID` (T_i roll-off,
+    """The Sect. IV trade-off on ``params``: each H-infinity design of :data:`HINF_GRID` (T_i roll-off,
     6 V IAE and settling, whether the all-pass makes its linear loop unstable, the all-pass IAE ratio)
-    and each mu design of :data:`MU_GRID` (RP peak, IAE, settling, drift) on ``params``."""
+    and each mu design of :data:`MU_GRID` (RP peak, IAE, settling, drift). With the former weights
+    (W_d = 30) robust performance cost mu its speed; with W_d = 1000 it does not."""
     import itertools
 
     from .sect4 import _hinf_run, _mu_run

@@ -24,7 +24,9 @@ from .weights import DEFAULT_WEIGHTS, HinfWeights
 __all__ = ["hinf_design", "mu_design", "robustness", "MU_WEIGHTS", "analysis_omega"]
 
 MU_WEIGHTS = DEFAULT_WEIGHTS
-"""Performance weights of the mu design: the H-infinity design's, so the two are comparable."""
+"""Performance weights of the mu design: the H-infinity design's (Fig. 4.1 "with the robustness
+weight W_Delta"), so the two are compared on one cost; the retune that made these weights serve both
+is in :mod:`.weights`."""
 
 
 def analysis_omega(n_per_decade: int = 20) -> np.ndarray:

@@ -13,10 +13,20 @@
 Units: all corner frequencies in rad/s, k1 and k2 dimensionless (k2 in V/rad: W2 maps a voltage to a
 normalised cost and W1 an angle), W_d in V (per unit of the normalised disturbance).
 
-The defaults (:data:`DEFAULT_WEIGHTS`) were chosen so the H-infinity controller rejects the 6 V
-disturbance clearly better than the H2 controller of Sect. III on the extended plant (smaller peak
-angle, faster settling) while keeping T_i below -20 dB from 300 rad/s on; ``docs/robust.md`` shows the
-trade.
+The defaults (:data:`DEFAULT_WEIGHTS`: k1 = 500, W_d = 1000 V, k2 = 4e4 V/rad, w_N = 100 rad/s; the
+same set for the H-infinity and the mu design, as in the paper's Fig. 4.1) were retuned on the course
+rig so that every Sect. IV claim holds (``docs/designs.md``, "Sect. IV retuned"):
+
+* W_d = 1000 makes the input disturbance the objective. With one input and two outputs, S_o has the
+  eigenvalue 1 whatever K is, so ||W1 S_o|| (the output-disturbance channel d -> z1) cannot go below
+  about max |w1|; with the earlier W_d = 30 that channel alone set the H-infinity cost and the mu
+  robust-performance peak (1.2 against 0.08 for d1 -> z1 at 1 rad/s), i.e. both designs optimised
+  a channel the 6 V experiment does not excite. k1 = 500 then scales the cost so that the mu
+  controller reaches RP <= 1 (0.76) with a margin.
+* w_N = 100 rad/s puts W2's corner (and its zero at 100 w_N = 1e4 rad/s) at the top of the 1e3..1e4
+  rad/s band where the T_i roll-off is measured: |K| falls there at about 40 dB/decade and T_i rolls
+  off at -76 dB/decade (the paper: -80); with w_N = 10 W2 is flat in that band (-62). k2 = 4e4 V/rad
+  still allows the ~10 V peak control the disturbance needs.
 """
 from __future__ import annotations
 
@@ -42,13 +52,13 @@ class HinfWeights:
     W_d : constant input-disturbance weight [V].
     """
 
-    k1: float = 400.0
+    k1: float = 500.0
     w_N1: float = 1e-5
     w_N2: float = 100.0
     w_Z1: float = 0.3
-    k2: float = 12000.0
-    w_N: float = 10.0
-    W_d: float = 30.0
+    k2: float = 40000.0
+    w_N: float = 100.0
+    W_d: float = 1000.0
 
     def with_(self, **changes) -> "HinfWeights":
         """A copy with some parameters changed."""
