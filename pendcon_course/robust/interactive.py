@@ -29,7 +29,7 @@ OMEGA = np.logspace(-1, 4.5, 300)
 
 WEIGHT_SLIDERS = {   # name: (min, max) on a log scale, the default from DEFAULT_WEIGHTS
     "k1": (40.0, 4000.0), "w_N1": (1e-6, 1e-2), "w_N2": (10.0, 1000.0), "w_Z1": (0.03, 3.0),
-    "k2": (1200.0, 120000.0), "w_N": (1.0, 100.0), "W_d": (3.0, 300.0)}
+    "k2": (1200.0, 120000.0), "w_N": (1.0, 300.0), "W_d": (10.0, 10000.0)}
 
 
 @dataclass
