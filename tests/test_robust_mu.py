@@ -129,3 +129,35 @@ def test_rs_peak_is_where_a_real_perturbation_destabilises_the_pendulum():
     poles = ct.feedback(N11, delta, sign=+1).poles()
     assert np.min(np.abs(poles - 1j * w0)) < 1e-4 * w0
     assert np.all(ct.feedback(N11, 0.97 * delta, sign=+1).poles().real < 0)
+
+
+@pytest.mark.parametrize("blocks", [[(1, 1), (3, 3)], [(2, 2), (2, 2)], [(1, 2), (2, 1)]])
+def test_golden_section_bound_is_ab13mds_and_above_the_lower_bound(blocks):
+    """Two blocks: the one-parameter D-scaling minimised by golden section (mu_two) gives the bound
+    AB13MD gives, on random matrices with off-diagonal blocks scaled over eight decades; both lie above
+    the power-iteration lower bound (a true lower bound), and the returned D certifies the value."""
+    from pendcon_course.robust.mu_two import mu_upper_two_blocks
+    rng = np.random.default_rng(4)
+    nz, nw = sum(a for a, _ in blocks), sum(b for _, b in blocks)
+    F = rng.normal(size=(40, nz, nw)) + 1j * rng.normal(size=(40, nz, nw))
+    F[:, :blocks[0][0], blocks[0][1]:] *= 10.0 ** rng.uniform(-4, 4, size=(40, 1, 1))
+    up, d = mu_upper_two_blocks(F, blocks)
+    ref = np.array([mu_upper(M, blocks)[0] for M in F])
+    np.testing.assert_allclose(up, ref, rtol=1e-6)
+    n1i, n1o = blocks[0]
+    for k in range(F.shape[0]):
+        assert mu_lower(F[k], blocks) <= up[k] * (1 + 1e-6)
+        dz = np.r_[np.full(n1i, d[k, 0]), np.ones(nz - n1i)]
+        dw = np.r_[np.full(n1o, d[k, 0]), np.ones(nw - n1o)]
+        assert np.linalg.svd(dz[:, None] * F[k] / dw[None, :], compute_uv=False)[0] == pytest.approx(up[k], rel=1e-9)
+
+
+def test_golden_sweep_matches_ab13md_on_the_pendulum_loop():
+    from pendcon_course.robust.design import mu_design, robustness
+    om = np.logspace(-2, 5, 60)
+    K = mu_design().K
+    a, b = robustness(K, omega=om), robustness(K, omega=om, method="golden")
+    for key in ("RS", "NP", "RP"):
+        np.testing.assert_allclose(b[key]["mu"], a[key]["mu"], rtol=1e-5)
+    with pytest.raises(ValueError, match="method"):
+        robustness(K, omega=om, method="fast")

@@ -6,6 +6,7 @@ One concept per module:
 * :mod:`.norms`        the H-infinity norm by a dense frequency sweep (the independent check);
 * :mod:`.hinf`         :func:`hinfsyn` on SLICOT SB10AD with a bracketed gamma search;
 * :mod:`.mu`           mu upper bound (D-scaling, AB13MD), lower bound (power iteration), sweeps;
+* :mod:`.mu_two`       the two-block mu upper bound on a whole frequency grid (golden section);
 * :mod:`.dfit`         stable minimum-phase fits of D-scales;
 * :mod:`.dk`           :func:`musyn`, D-K iteration;
 * :mod:`.reduce`       balanced truncation of (possibly unstable) controllers, factorised once;

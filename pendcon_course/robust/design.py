@@ -74,13 +74,14 @@ def mu_design(weights: HinfWeights = MU_WEIGHTS, T_A: float = 0.004, G=None, ome
 
 
 def robustness(K, weights: HinfWeights = DEFAULT_WEIGHTS, T_A: float = 0.004, omega=None,
-               G=None, lower: bool = False) -> dict:
+               G=None, lower: bool = False, method: str = "ab13md") -> dict:
     """mu analysis of K against the all-pass uncertainty set: RS, NP and RP over frequency.
 
     Returns a dict with ``omega`` [rad/s] and, for ``RS`` (the uncertainty block alone), ``NP``
     (sigma_max of the performance channel) and ``RP`` (the full structure): the upper bound per
     frequency, its ``peak`` and ``peak_frequency``; ``stable`` (closed-loop stability of the nominal
-    generalized plant, without which the curves mean nothing).
+    generalized plant, without which the curves mean nothing). ``method`` as for
+    :func:`pendcon_course.robust.mu.mu_sweep` ("golden": the same bound, all frequencies at once).
     """
     G = design_plant() if G is None else G
     P = generalized_plant(weights, G, w_delta=w_delta(T_A))
@@ -91,7 +92,7 @@ def robustness(K, weights: HinfWeights = DEFAULT_WEIGHTS, T_A: float = 0.004, om
     out = {"omega": omega, "stable": stable}
     parts = {"RS": (N[0, 0], [(1, 1)]), "NP": (N[1:, 1:], [(3, 3)]), "RP": (N, MU_BLOCKS)}
     for key, (sub, bl) in parts.items():
-        sw = mu_sweep(sub, bl, omega, lower=lower)
+        sw = mu_sweep(sub, bl, omega, lower=lower, method=method)
         out[key] = {"mu": sw.upper, "peak": sw.peak, "peak_frequency": sw.peak_frequency}
         if lower:
             out[key]["lower"] = sw.lower

@@ -303,7 +303,7 @@ def mu_analysis_update(controllers: dict, weights: HinfWeights | None = None,
     t0 = time.perf_counter()
     try:
         wt = (weights or DEFAULT_WEIGHTS).with_(**changes)
-        curves = {k: robustness(K, wt, T_A, omega=np.logspace(-2, 5, 120))
+        curves = {k: robustness(K, wt, T_A, omega=np.logspace(-2, 5, 120), method="golden")
                   for k, K in controllers.items()}
     except (ValueError, TypeError, HinfError) as exc:
         return MuView(False, f"cannot analyse: {exc}", T_A, seconds=time.perf_counter() - t0)

@@ -204,19 +204,32 @@ class MuSweep:
         return float(self.omega[int(np.argmax(self.upper))])
 
 
-def mu_sweep(N, blocks, omega, lower: bool = False, restarts: int = 4) -> MuSweep:
+def mu_sweep(N, blocks, omega, lower: bool = False, restarts: int = 4, method: str = "ab13md") -> MuSweep:
     """mu upper (and optionally lower) bound of the closed loop N (StateSpace or (A, B, C, D))
-    on the frequency grid omega [rad/s]."""
+    on the frequency grid omega [rad/s].
+
+    ``method``: "ab13md" (SLICOT, one call per frequency) or "golden" (two-block structures only:
+    :func:`pendcon_course.robust.mu_two.mu_upper_two_blocks`, all frequencies at once, the same bound;
+    one block is sigma_max either way)."""
     A, B, C, D = (N.A, N.B, N.C, N.D) if hasattr(N, "A") else N
     omega = np.asarray(omega, dtype=float)
     F = FreqResp(A, B, C, D)(omega)
     bl = check_blocks(blocks, F.shape[1], F.shape[2])
-    up = np.empty(omega.size)
-    dd = np.empty((omega.size, len(bl)))
+    if method not in ("ab13md", "golden"):
+        raise ValueError(f"method must be 'ab13md' or 'golden', got {method!r}")
     lo = np.empty(omega.size) if lower else None
-    x = None
-    for k in range(omega.size):
-        up[k], dd[k], x = mu_upper(F[k], bl, x)
-        if lower:
+    if len(bl) == 1:                         # one full block: sigma_max, all frequencies at once
+        up, dd = np.linalg.svd(F, compute_uv=False)[:, 0], np.ones((omega.size, 1))
+    elif method == "golden" and len(bl) == 2:
+        from .mu_two import mu_upper_two_blocks
+        up, dd = mu_upper_two_blocks(F, bl)
+    else:
+        up = np.empty(omega.size)
+        dd = np.empty((omega.size, len(bl)))
+        x = None
+        for k in range(omega.size):
+            up[k], dd[k], x = mu_upper(F[k], bl, x)
+    if lower:
+        for k in range(omega.size):
             lo[k] = mu_lower(F[k], bl, restarts=restarts, seed=k)
     return MuSweep(omega, up, dd, lo)
