@@ -255,8 +255,10 @@ def _hinf_synthesis(P, nmeas, ncon, suboptimal, gtol, gamma_max, gamma_init, ver
 
     # --- the suboptimal controller, verified --------------------------------------------------
     last_err = ""
-    g = gamma_opt * (1.0 + suboptimal)
-    for _ in range(4):
+    g0 = gamma_opt * (1.0 + suboptimal)
+    # 5 % steps first; then wider ones: near a weight pole close to the imaginary axis (w_N1 = 1e-5
+    # rad/s) SB10AD's "admissible" controller can fail the sweep at some gammas and pass at others
+    for g in g0 * np.array([1.0, 1.05, 1.05 ** 2, 1.05 ** 3, 1.25, 1.5, 2.0]):
         ks = attempt(g)
         if ks is not None:
             Ak, Bk, Ck, Dk = ks
@@ -284,7 +286,6 @@ def _hinf_synthesis(P, nmeas, ncon, suboptimal, gtol, gamma_max, gamma_init, ver
             else:
                 return HinfResult(K, float(g), float(gamma_opt), float(nrm), float(wpk), poles,
                                   calls, time.perf_counter() - t0, history)
-        g *= 1.05
     raise HinfError(f"synthesis could not be verified near gamma = {gamma_opt:.4g}: {last_err}")
 
 
