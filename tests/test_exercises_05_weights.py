@@ -3,8 +3,7 @@ says NOT YET without a traceback, typical wrong weights get the intended hint.""
 import pytest
 
 from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
-from pendcon_course.exercises.ex05_weights import check_weights_meet_spec, specification
-from pendcon_course.robust.weights import DEFAULT_WEIGHTS
+from pendcon_course.exercises.ex05_weights import START_WEIGHTS, check_weights_meet_spec, specification
 
 NB = "ex05_weights.ipynb"
 
@@ -25,37 +24,43 @@ def test_specification_is_personal_and_within_its_ranges():
         assert 0.075 <= s["peak_phi"] <= 0.10 and 8.0 <= s["peak_u"] <= 8.8 and 0.002 <= s["T_A"] <= 0.004
 
 
-def test_the_defaults_miss_the_peak():
-    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS, "alice")
+def test_the_start_weights_miss_the_peak():
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS, "alice")
     assert not fb and "peak angle is above" in str(fb) and "larger W_d" in str(fb)
 
 
+def test_the_course_defaults_are_not_an_answer():
+    from pendcon_course.robust.weights import DEFAULT_WEIGHTS
+    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS, "alice")
+    assert not fb and "START_WEIGHTS" in str(fb)
+
+
 def test_a_small_disturbance_weight_misses_the_peak():
-    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(W_d=10.0), "alice")
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(W_d=10.0), "alice")
     assert not fb and "peak angle is above" in str(fb)
 
 
 def test_a_corner_in_the_idhfdyn_has_no_controller():
-    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(w_N=1000.0), "alice")
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(w_N=1000.0), "alice")
     assert not fb and "no H-infinity controller" in str(fb) and "IdHFDyn" in str(fb)
 
 
 def test_strong_rejection_alone_loses_the_allpass():
     # W_d = 100 rejects the disturbance (peak 0.074 rad) but the loop loses stability near T_A = 4 ms
     sid = next(s for s in (f"s{i}" for i in range(200)) if specification(s)["T_A"] >= 0.0039)
-    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(W_d=100.0), sid)
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(W_d=100.0), sid)
     assert not fb and "unstable with the all-pass" in str(fb)
 
 
 def test_strong_rejection_can_cost_too_much_voltage():
     # for alice (T_A 2.5 ms) the same weights survive the all-pass but command 8.5 V against her 8.0 V
-    fb = check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(W_d=100.0), "alice")
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(W_d=100.0), "alice")
     assert not fb and "peak voltage" in str(fb)
 
 
 def test_bad_types_and_values_are_named():
     assert "HinfWeights" in str(check_weights_meet_spec(lambda spec: [1, 2], "alice"))
     assert "names" in str(check_weights_meet_spec(lambda spec: {"kone": 1.0}, "alice"))
-    assert "positive" in str(check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(k1=-1.0), "alice"))
-    assert "w_N1 < w_Z1 < w_N2" in str(check_weights_meet_spec(lambda spec: DEFAULT_WEIGHTS.with_(w_Z1=500.0),
+    assert "positive" in str(check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(k1=-1.0), "alice"))
+    assert "w_N1 < w_Z1 < w_N2" in str(check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(w_Z1=500.0),
                                                                "alice"))

@@ -11,8 +11,10 @@ student's weights and checks the closed-loop facts on the course's evaluation pl
 3. the 6 V input disturbance (nonlinear run, friction, +-10 V limit, 3 s at 1 ms): the pendulum
    survives, peak |phi - pi| <= ``peak_phi`` [rad] and peak |u| <= ``peak_u`` [V].
 
-The course's default weights meet none of 2 and 3 for any variant (peak 0.126 rad, 9.1 V, unstable
-with T_A = 4 ms), so the student has to move them.
+The exercise starts from :data:`START_WEIGHTS`, a slow set (the course's Sect. IV defaults before they
+were retuned to the paper's facts): they meet none of 2 and 3 for any variant (peak 0.126 rad, 9.1 V,
+unstable with T_A = 4 ms), so the student has to move them. (The course's retuned defaults
+``DEFAULT_WEIGHTS`` answer the exercise already; the student is asked to find weights of their own.)
 """
 from __future__ import annotations
 
@@ -20,16 +22,19 @@ import numpy as np
 
 from ..evaluation import evaluation_plants, is_stable
 from ..robust.hinf import HinfError
-from ..robust.weights import HinfWeights, check_weights
+from ..robust.weights import DEFAULT_WEIGHTS, HinfWeights, check_weights
 from .checks import Feedback
 from .grading import call, quiet
 from .variant import rng
 
-__all__ = ["EXERCISE", "specification", "closed_loop_facts", "check_weights_meet_spec"]
+__all__ = ["EXERCISE", "START_WEIGHTS", "specification", "closed_loop_facts", "check_weights_meet_spec"]
 
 EXERCISE = "ex05_weights"
 T_RUN = 3.0
 """Length [s] of the disturbance run."""
+START_WEIGHTS = DEFAULT_WEIGHTS.with_(k1=400.0, W_d=30.0, k2=1.2e4, w_N=10.0)
+"""Where the student starts: a slow mixed-sensitivity set (k1 400, W_d 30 V, k2 1.2e4 V/rad,
+w_N 10 rad/s; the rest as DEFAULT_WEIGHTS), the course's Sect. IV defaults before their retune."""
 
 
 def specification(student_id: str | None = None) -> dict:
@@ -76,11 +81,14 @@ def check_weights_meet_spec(func, student_id: str | None = None) -> Feedback:
             return fb.fail(f"a dict of weights must use HinfWeights' names (k1, w_N1, w_N2, w_Z1, k2, w_N, "
                            f"W_d): {exc}")
     if not isinstance(got, HinfWeights):
-        return fb.fail(f"return a HinfWeights (e.g. DEFAULT_WEIGHTS.with_(W_d=...)), got {type(got).__name__}")
+        return fb.fail(f"return a HinfWeights (e.g. START_WEIGHTS.with_(W_d=...)), got {type(got).__name__}")
     try:
         check_weights(got)
     except ValueError as exc:
         return fb.fail(str(exc))
+    if got == DEFAULT_WEIGHTS:
+        return fb.fail("these are the course's own Sect. IV defaults (DEFAULT_WEIGHTS): start from "
+                       "START_WEIGHTS and find weights of your own")
     if not got.w_N1 < got.w_Z1 < got.w_N2:
         return fb.fail(f"w1^-1 dips between its poles only if w_N1 < w_Z1 < w_N2 [rad/s]; got w_N1 = "
                        f"{got.w_N1:g}, w_Z1 = {got.w_Z1:g}, w_N2 = {got.w_N2:g}")
