@@ -1,4 +1,4 @@
-"""The exercises of notebooks 05-08 keep the class conventions: at least two per notebook, a grader
+"""The exercises of notebooks 05-09 keep the class conventions: at least two per notebook, a grader
 module each, STUDENT_ID in the first code cell, nbgrader metadata as nbgrader writes it, grade cells
 that end in ``.require()``, and student versions that keep the metadata and hide every solution."""
 import glob
@@ -11,13 +11,13 @@ import pytest
 
 from pendcon_course.exercises.build import ROOT
 
-SOLUTIONS = sorted(p for p in glob.glob(os.path.join(ROOT, "solutions", "ex0[5-8]_*.ipynb")))
+SOLUTIONS = sorted(p for p in glob.glob(os.path.join(ROOT, "solutions", "ex0[5-9]_*.ipynb")))
 KEYS = {"solution", "grade", "locked", "grade_id", "schema_version"}
 
 
-def test_at_least_two_exercises_per_notebook_05_to_08():
+def test_at_least_two_exercises_per_notebook_05_to_09():
     count = Counter(os.path.basename(p)[2:4] for p in SOLUTIONS)
-    assert all(count[nn] >= 2 for nn in ("05", "06", "07", "08")), count
+    assert all(count[nn] >= 2 for nn in ("05", "06", "07", "08", "09")), count
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=os.path.basename)

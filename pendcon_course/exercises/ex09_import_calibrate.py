@@ -305,8 +305,8 @@ def check_calibration(func, student: str | None = None) -> Feedback:
             fb.fail(f"{name}'s 95 % interval is +-{100 * half / abs(true):.0f} % wide: that pins nothing "
                     "(use the whole log and its elbow torque u2)")
         elif abs(got - true) > 2 * half:
-            fb.fail(f"{name} = {got:.4g} is {abs(got - true) / half:.1f} half-widths of its interval from "
-                    "the rig's")
+            far = f"{abs(got - true) / half:.1f}" if half > 0 else "infinitely many"
+            fb.fail(f"{name} = {got:.4g} is {far} half-widths of its interval from the rig's")
     if not fb.passed:
         r = np.array(ratios)
         if np.all(np.abs(r / r.mean() - 1) < 0.02) and abs(r.mean() - 1) > 0.05:
