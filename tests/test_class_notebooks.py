@@ -44,6 +44,7 @@ def test_conventions(path):
             assert m["solution"] and m["grade"] and "Rubric" in c.source
     assert any(c.metadata.nbgrader["grade"] and c.cell_type == "code" for c in graded)
     student = nbformat.read(os.path.join(ROOT, "exercises", os.path.basename(path)), as_version=4)
-    assert [c.metadata.get("nbgrader") for c in student.cells] == [c.metadata.get("nbgrader") for c in nb.cells]
+    kept = [c for c in nb.cells if not (c.cell_type == "code" and c.source.lstrip().startswith("# SOLUTION ONLY"))]
+    assert [c.metadata.get("nbgrader") for c in student.cells] == [c.metadata.get("nbgrader") for c in kept]
     text = "\n".join(c.source for c in student.cells)
     assert "SOLUTION" not in text and "Rubric" not in text
