@@ -11,6 +11,15 @@ Command line, in the course directory (the one holding ``nbgrader_config.py``), 
 
     python -m pendcon_course.exercises.classroom fill-ids ASSIGNMENT [--course DIR]
     nbgrader autograde ASSIGNMENT
+
+The detective's hidden effect (exercise ``ex02_detective``) is hidden only under a class secret
+(``$PENDCON_CLASS_SECRET``, :mod:`.variant`). With the secret set, :func:`detective_cases` records each
+student's case for them (their rig is not simulated on their machine, which does not know the secret)::
+
+    PENDCON_CLASS_SECRET=... python -m pendcon_course.exercises.classroom detective-cases --out DIR ID ... [--roster FILE]
+
+It writes ``DIR/<id>/NN_kind.csv`` (course data files, synthesized by the course's reference rig);
+hand ``DIR`` out as ``detective_cases/`` beside the exercise notebook.
 """
 from __future__ import annotations
 
@@ -22,7 +31,7 @@ import sys
 
 import nbformat
 
-__all__ = ["fill_student_ids", "main"]
+__all__ = ["fill_student_ids", "detective_cases", "main"]
 
 _LINE = re.compile(r'^(STUDENT_ID\s*=\s*)(["\'])(.*?)\2', re.M)
 
@@ -53,14 +62,47 @@ def fill_student_ids(course: str, assignment: str) -> list[tuple[str, str, str]]
     return done
 
 
+def detective_cases(students, out: str) -> list:
+    """Record the detective's case of every student id into ``out/<id>/`` (needs the class secret)."""
+    from .ex02_detective import write_cases
+    return write_cases(students, out)
+
+
+def _read_roster(path):
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return [line.strip() for line in fh if line.strip() and not line.lstrip().startswith("#")]
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the roster: {exc.strerror}") from None
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m pendcon_course.exercises.classroom",
-                                description="nbgrader helpers: fill-ids writes each submission's student id "
-                                            "into an empty STUDENT_ID line (run before nbgrader autograde).")
-    p.add_argument("command", choices=("fill-ids",))
-    p.add_argument("assignment")
-    p.add_argument("--course", default=".", help="the nbgrader course directory (default: here)")
+                                description="Class helpers: fill-ids writes each submission's student id into "
+                                            "an empty STUDENT_ID line (run before nbgrader autograde); "
+                                            "detective-cases records each student's detective case "
+                                            "(needs PENDCON_CLASS_SECRET).")
+    sub = p.add_subparsers(dest="command", required=True)
+    f = sub.add_parser("fill-ids", help="fill empty STUDENT_ID lines of submitted notebooks")
+    f.add_argument("assignment")
+    f.add_argument("--course", default=".", help="the nbgrader course directory (default: here)")
+    d = sub.add_parser("detective-cases", help="record every student's detective case (class secret set)")
+    d.add_argument("ids", nargs="*", metavar="ID", help="student ids (hub user names)")
+    d.add_argument("--roster", help="a file of student ids, one per line")
+    d.add_argument("--out", default="detective_cases", help="folder to write (default: detective_cases)")
     a = p.parse_args(argv)
+    if a.command == "detective-cases":
+        try:
+            ids = list(a.ids) + (_read_roster(a.roster) if a.roster else [])
+            if not ids:
+                print("error: no student ids (give them as arguments or with --roster FILE)", file=sys.stderr)
+                return 2
+            for path in detective_cases(ids, a.out):
+                print(f"{path}: recorded")
+        except ValueError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if not os.path.isdir(os.path.join(a.course, "submitted")):
         print(f"error: {a.course}: no 'submitted' folder (is this the nbgrader course directory?)", file=sys.stderr)
         return 2

@@ -22,23 +22,37 @@ Graders:
   :func:`pendcon_course.identification.diagnose`, on the course's Sect. II protocol over drawn
   variants and noise (:func:`tolerance_study` reproduces the numbers; the study's result is in
   :data:`TOLERANCE`'s docstring).
+
+**Is the answer hidden?** Only with a class secret. Without one (self-study) the variant is drawn from
+the student's id alone, and anyone can call :func:`variant` and read the truth: the exercise then relies
+on the student's honesty. In a class the instructor sets a secret (``$PENDCON_CLASS_SECRET`` or
+``$PENDCON_CLASS_SECRET_FILE``, :mod:`.variant`) in their own and the autograder's environment only,
+and the hidden effect is drawn from an HMAC of the id under it (:func:`.variant.keyed_rng`). The
+students' machines cannot simulate a rig they do not know, so the instructor records the data for them:
+:func:`write_cases` (``python -m pendcon_course.exercises.classroom detective-cases``) records
+:data:`CATALOGUE` on each student's rig into ``detective_cases/<id>/``, and :func:`mystery_rig` then
+serves those recordings (:class:`RecordedRig`) instead of simulating. There, without the secret,
+:func:`check_detective` checks the answer's form only and says that the instructor grades it; the
+autograde (secret set) judges it against the truth.
 """
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 
 import numpy as np
 
+from .. import dataio
 from ..dataio import Record
 from ..identification.comparison import simulate_record
 from ..parameters import NOMINAL
 from ..plant import Plant
 from ..refrig import Effect, ReferenceRig
 from .checks import Feedback, call
-from .variant import rng as variant_rng
+from .variant import class_secret, keyed_rng, student_id
 
 __all__ = ["EXERCISE", "CAUSES", "RANGES", "TOLERANCE", "DEVIATION_SPREAD", "variant", "mystery_rig",
-           "MysteryRig", "nominal_response", "effect_response", "check_ratio_table", "check_detective",
+           "MysteryRig", "RecordedRig", "CATALOGUE", "CASES_ENV", "cases_folder", "write_cases", "nominal_response", "effect_response", "check_ratio_table", "check_detective",
            "study_ids", "tolerance_study"]
 
 EXERCISE = "ex02_detective"
@@ -111,8 +125,10 @@ def _uniform(rng, spec):
 
 
 def variant(student: str | None = None):
-    """``(effect, deviations, seed)`` of a student's mystery rig (the truth the grader knows)."""
-    rng = variant_rng(student, EXERCISE)
+    """``(effect, deviations, seed)`` of a student's mystery rig (the truth the grader knows): drawn
+    from the id under the class secret when one is set (:func:`.variant.keyed_rng`), else from the id
+    alone (self-study: then not hidden)."""
+    rng = keyed_rng(student, EXERCISE)
     cause = CAUSES[int(rng.integers(len(CAUSES)))]
     pars = {k: _uniform(rng, r) for k, r in RANGES.get(cause, {}).items()}
     if cause == "friction":
@@ -163,8 +179,115 @@ class MysteryRig:
         return "MysteryRig(step, sine, chirp, open_loop; the effect is hidden)"
 
 
-def mystery_rig(student: str | None = None) -> MysteryRig:
-    """The student's rig (see :class:`MysteryRig`), the same for the same id."""
+CATALOGUE = (
+    [("step", {"amplitude": 2.0, "sample_time": 1e-3, "duration": 3.0, "t_step": 0.1}),
+     ("step", {"amplitude": 4.0, "sample_time": 1e-3, "duration": 3.0, "t_step": 0.1})]
+    + [("sine", {"amplitude": 2.0 if w < 100 else 5.0, "frequency": w, "sample_time": 1e-3 if w < 200 else 2e-4,
+                 "duration": max(1.0, 30 * 2 * np.pi / w) if w < 200 else 0.4})
+       for w in (15.0, 30.0, 60.0, 120.0, 250.0, 500.0)]
+    + [("sine", {"amplitude": 5.0, "frequency": float(w), "sample_time": 5e-5, "duration": 0.1})
+       for w in np.arange(1000.0, 5001.0, 250.0)]
+    + [("chirp", {"amplitude": 5.0, "w0": 500.0, "w1": 6000.0, "sample_time": 2e-5, "duration": 0.2})])
+"""The experiments an instructor records on each student's rig in a class (:func:`write_cases`):
+``(kind, keyword arguments)`` of :class:`~pendcon_course.refrig.ReferenceRig`'s methods (SI: V, rad/s,
+s). Two long steps, sines from 15 to 500 rad/s and from 1000 to 5000 rad/s every 250 rad/s, a fast
+chirp: what the Sect. II protocol and the solution use."""
+CASES_ENV = "PENDCON_DETECTIVE_CASES"
+"""Environment variable naming the folder of the instructor's recordings (default ``detective_cases``
+in the working folder, beside the notebook)."""
+
+
+def cases_folder(student: str | None = None):
+    """The folder of the student's recorded case (``<cases>/<id>``) if there is one, else None."""
+    root = os.environ.get(CASES_ENV, "").strip() or "detective_cases"
+    path = os.path.join(root, student_id(student))
+    return path if os.path.isdir(path) else None
+
+
+def _recorded(rig: ReferenceRig):
+    """The :data:`CATALOGUE` recorded on ``rig``, in order (fresh noise in each record)."""
+    out = []
+    for kind, kw in CATALOGUE:
+        rec = getattr(rig, kind)(**kw)
+        rec.meta["description"] = ("synthesized by the course's reference rig (pendcon_course.refrig) for "
+                                   "the detective exercise; not a real measurement")
+        out.append(rec)
+    return out
+
+
+def write_cases(students, folder) -> list:
+    """Record :data:`CATALOGUE` on each student's mystery rig into ``folder/<id>/NN_kind.csv`` (course
+    data files) and return the folders written. Needs the class secret (else the data would come from
+    the public variant, whose truth any student can compute): a ValueError without it."""
+    if class_secret() is None:
+        raise ValueError("no class secret: set PENDCON_CLASS_SECRET (or PENDCON_CLASS_SECRET_FILE) before "
+                         "recording cases; without it the hidden effect follows from the id alone")
+    written = []
+    for sid in students:
+        sid = student_id(sid)
+        effect, deviations, seed = variant(sid)
+        path = os.path.join(folder, sid)
+        os.makedirs(path, exist_ok=True)
+        for i, ((kind, _), rec) in enumerate(zip(CATALOGUE, _recorded(
+                ReferenceRig(seed=seed, effect=effect, deviations=deviations)))):
+            dataio.save(os.path.join(path, f"{i:02d}_{kind}.csv"), rec)
+        written.append(path)
+    return written
+
+
+class RecordedRig:
+    """A student's rig in a class: the instructor's recordings of :data:`CATALOGUE` on it
+    (:func:`write_cases`), served by the same calls as :class:`MysteryRig` (``rig.step(...)``,
+    ``rig.sine(...)``, ``rig.chirp(...)`` with the catalogue's arguments). ``catalogue`` lists what was
+    recorded; ``records()`` returns all of it. A call with other arguments says what there is."""
+
+    __slots__ = ("_recs", "catalogue", "u_max")
+
+    def __init__(self, folder: str):
+        files = sorted(f for f in os.listdir(folder) if f.endswith(".csv"))
+        if not files:
+            raise ValueError(f"{folder}: no recordings (.csv) in the case folder")
+        self._recs = [dataio.load(os.path.join(folder, f)) for f in files]
+        self.catalogue = [(r.experiment, {k: r.meta[k] for k in ("amplitude", "frequency", "sample_time")
+                                          if k in r.meta} | {"duration": round(len(r) * r.sample_time, 6)})
+                          for r in self._recs]
+        self.u_max = 10.0
+
+    def records(self):
+        """Every recording of the case (a list of ``dataio.Record``)."""
+        return list(self._recs)
+
+    def _find(self, kind, kw):
+        for rec, (k, have) in zip(self._recs, self.catalogue):
+            same = all(np.isclose(float(kw[n]), float(v), rtol=1e-6) for n, v in have.items()
+                       if n in kw and n != "duration")
+            if k == kind and same and int(round(float(kw["duration"]) / float(kw["sample_time"]))) == len(rec):
+                return rec
+        listed = "; ".join(f"{k} {have}" for k, have in self.catalogue if k == kind) or "none"
+        raise ValueError(f"your instructor recorded no {kind} with {kw} on your rig (in a class the rig is "
+                         f"a set of recordings; rig.catalogue lists them). Recorded {kind}s: {listed}")
+
+    def step(self, amplitude, sample_time, duration, **kw):
+        return self._find("step", dict(amplitude=amplitude, sample_time=sample_time, duration=duration))
+
+    def sine(self, amplitude, frequency, sample_time, duration, **kw):
+        return self._find("sine", dict(amplitude=amplitude, frequency=frequency, sample_time=sample_time,
+                                       duration=duration))
+
+    def chirp(self, amplitude, w0, w1, sample_time, duration, **kw):
+        return self._find("chirp", dict(amplitude=amplitude, sample_time=sample_time, duration=duration))
+
+    def __repr__(self):
+        return f"RecordedRig({len(self._recs)} recordings of your rig by your instructor; the effect is hidden)"
+
+
+def mystery_rig(student: str | None = None):
+    """The student's rig, the same for the same id: the instructor's recordings when a case folder
+    for the id exists (:func:`cases_folder`: a :class:`RecordedRig`), else simulated
+    (:class:`MysteryRig`; with the class secret set, the secret's variant, as the autograde sees it)."""
+    folder = cases_folder(student)
+    if folder is not None:
+        return RecordedRig(folder)
     effect, deviations, seed = variant(student)
     return MysteryRig(ReferenceRig(seed=seed, effect=effect, deviations=deviations))
 
@@ -332,6 +455,12 @@ def check_detective(student: str | None, answer) -> Feedback:
         return fb.fail(f"cause {cause!r} is not one of {', '.join(CAUSES)}")
     if not isinstance(pars, dict):
         return fb.fail("parameters must be a dict {name: value}")
+    if class_secret() is None and cases_folder(student) is not None:
+        # a class: the truth is not on this machine (the instructor's recordings came without it)
+        fb.name = "the detective (form checked here; your instructor's autograde judges it)"
+        return fb.note(f"your answer {cause!r} with {pars or 'no parameters'} is well formed; whether it is "
+                       "what your rig hides is decided when your instructor grades (the truth is not on "
+                       "your machine)")
     if cause != effect.cause:
         hint = _HINT.get((cause, effect.cause)) or _HINT.get((effect.cause, cause)) \
             or _HINT.get((effect.cause, None))
