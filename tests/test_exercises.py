@@ -15,7 +15,7 @@ from pendcon_course.linearize import up_up
 
 SOLUTIONS = sorted(glob.glob(os.path.join(ROOT, "solutions", "*.ipynb")))
 MINE = [p for p in SOLUTIONS if os.path.basename(p)[:4] in ("ex01", "ex02", "ex03", "ex04")]
-SLOW = ("ex02_detective.ipynb", "ex02_delay_vs_lag.ipynb")   # simulate experiments / run diagnoses
+SLOW = ("ex02_detective.ipynb",)   # simulates its experiments (the delay-or-lag grader takes a second)
 _run = run_notebook
 
 

@@ -7,6 +7,7 @@ import pytest
 
 from pendcon_course.exercises import ex02_delay_vs_lag as dl
 from pendcon_course.exercises import ex02_detective as det
+from pendcon_course.refrig import Effect
 from tests.test_exercises import solution_ns
 
 
@@ -158,7 +159,6 @@ def test_delay_vs_lag_rejects_impossible_experiments_fast():
         dl.diagnosed_causes({**good, "amplitude": 10.5}, "alice")
 
 
-@pytest.mark.slow
 def test_delay_vs_lag_names_typical_mistakes():
     b = dl.budget("alice")
     base = {"amplitude": b["amplitude_max"], "sample_time": 1e-3, "duration": b["duration_max"]}
@@ -166,3 +166,55 @@ def test_delay_vs_lag_names_typical_mistakes():
     assert not fb and "go to a higher frequency" in str(fb)
     fb = dl.check_experiment({"experiment": "step", **base}, "alice")
     assert not fb and "agree to first order" in str(fb)
+    fb = dl.check_experiment({"experiment": "sine", "frequency": 800.0, **base, "sample_time": 1e-4}, "alice")
+    assert not fb and "encoder counts" in str(fb) and "lower frequency or more amplitude" in str(fb)
+    fb = dl.check_experiment({"experiment": "chirp", "w0": 2.0, "w1": 40.0, **base}, "alice")
+    assert not fb and "a chirp spreads its energy" in str(fb)
+
+
+DESIGNS = {   # name: (experiment from the budget, passes?) -- what the physics says of each
+    "sine 130 rad/s, full budget": (lambda b: {"experiment": "sine", "amplitude": b["amplitude_max"],
+                                               "frequency": 130.0, "sample_time": 2e-4,
+                                               "duration": b["duration_max"]}, True),
+    "sine 100 rad/s at 1 ms": (lambda b: {"experiment": "sine", "amplitude": b["amplitude_max"], "frequency": 100.0,
+                                          "sample_time": 1e-3, "duration": b["duration_max"]}, True),
+    "sine 30 rad/s": (lambda b: {"experiment": "sine", "amplitude": b["amplitude_max"], "frequency": 30.0,
+                                 "sample_time": 1e-3, "duration": b["duration_max"]}, False),
+    "weak sine 130 rad/s": (lambda b: {"experiment": "sine", "amplitude": 1.0, "frequency": 130.0,
+                                       "sample_time": 2e-4, "duration": 1.0}, False),
+    "step": (lambda b: {"experiment": "step", "amplitude": b["amplitude_max"], "sample_time": 1e-3,
+                        "duration": b["duration_max"]}, False),
+}
+
+
+@pytest.mark.parametrize("name", DESIGNS)
+def test_delay_vs_lag_same_verdict_for_every_student(name):
+    """The verdict is the physics' (the separation of the two hypotheses against the noise and the rig
+    deviations), so a design gets the same one for every id, its own budget, deviations and noise."""
+    make, passes = DESIGNS[name]
+    verdicts = [bool(dl.check_experiment(make(dl.budget(s)), s)) for s in ("alice", "bob", "r1", "r2", "r3", "r4")]
+    assert verdicts == [passes] * len(verdicts), verdicts
+
+
+def test_delay_vs_lag_separation_follows_the_transfer_functions():
+    """For a sine, the noise-free separation is the smallest |E_true - c E_other(theta)| over a dense
+    grid of theta and c within the gain freedom (brute force on the two transfer functions at omega,
+    both directions), times the response amplitude over the lock-in's noise sqrt(2 sigma^2 / N)."""
+    from pendcon_course.identification.comparison import simulate_record
+    from pendcon_course.plant import Plant
+    b = dl.budget("alice")
+    w = 150.0
+    exp = {"experiment": "sine", "amplitude": b["amplitude_max"], "frequency": w, "sample_time": 2e-4,
+           "duration": b["duration_max"]}
+    got = dl.assess(exp, "alice")
+    rec = dl.record_on(exp, Effect("delay", {"tau": 0.0}), "alice")
+    sl = slice(int(0.3 * len(rec)), int(0.95 * len(rec)))
+    A = dl._amplitudes(rec.t[sl], simulate_record(Plant.nominal(), rec)[sl], w)
+    s = 1j * w
+    theta = np.linspace(0.0, 0.03, 30001)[:, None]
+    c = np.linspace(1 - dl.GAIN_FREEDOM, 1 + dl.GAIN_FREEDOM, 301)[None, :]
+    delay, lag = np.exp(-s * theta), 1 / (1 + s * theta)
+    gap = min(np.min(np.abs(np.exp(-s * dl.TAU) - c * lag)), np.min(np.abs(1 / (1 + s * dl.TAU) - c * delay)))
+    n = sl.stop - sl.start
+    expected = gap * np.sqrt(np.sum(np.abs(A) ** 2) / (2 * dl._sigma2() / n))
+    assert got["separation"] == pytest.approx(expected, rel=0.02)

@@ -4,15 +4,37 @@ from a 5 ms actuator lag.
 The student returns an experiment (a dict, :func:`check_experiment`). The grader records it on two
 reference rigs (:class:`pendcon_course.refrig.ReferenceRig`: synthesized data) that differ only in the
 hidden effect, a delay ``tau`` = :data:`TAU` or a lag ``T`` = :data:`TAU`, each with the student's own
-small parameter deviations and noise seed, and runs the course's diagnosis
-(:func:`pendcon_course.identification.diagnose`) on each record alone. It passes when the diagnosis
-names ``delay`` on the first and ``actuator_lag`` on the second. The student's budget (largest
-amplitude, longest record) is drawn from ``STUDENT_ID`` (:func:`budget`).
+small parameter deviations and noise seed. The student's budget (largest amplitude, longest record) is
+drawn from ``STUDENT_ID`` (:func:`budget`).
+
+How it judges (:func:`assess`, a second or two): both effects sit at the plant's input, so for the
+(locally linear) hanging pendulum the response with an effect E is E applied to the nominal model's
+response y_nom to the same input (E G u = G E u). Each hypothesis, a delay of any tau or a lag of any T
+in [0, 30 ms], times a gain c within +-:data:`GAIN_FREEDOM` of 1 (what the nominal model's parameters
+may be off by, so that a few per cent of amplitude cannot decide), is fitted to a record by least squares
+on y_nom filtered. The experiment passes when
+
+1. **physics**: the noise-free response of the 5 ms delay is at least :data:`MIN_SEPARATION` noise
+   standard deviations (sqrt of the chi^2 difference, encoder quantisation and jitter) away from the
+   best-fitting lag, and the 5 ms lag as far from the best-fitting delay; and that separation is at least
+   :data:`FLOOR_FACTOR` times what the rig's own parameter deviations (:data:`DEVIATION_SPREAD`, the
+   extreme corners) change in the response beyond a gain. This depends on the design alone, so the same
+   design gets the same verdict for every student;
+2. **the records**: on the student's two noisy records the better-fitting hypothesis is the right one
+   (a check that the design does what the physics says, on the student's own rigs);
+3. a sine's response is at least :data:`MIN_COUNTS` encoder count.
+
+A sine is compared by its lock-in amplitudes at its frequency (cos, sin and a cubic drift over the
+record after its first 30 %), everything else on the record high-passed below its excitation (a
+zero-phase Butterworth filter at half the chirp's start frequency, 20 rad/s for a step): the hanging
+pendulum's slow start-up swing depends on the friction, not on the effect.
 
 Why it is hard: at low frequency exp(-s tau) = 1 - s tau + ... and 1 / (1 + s T) = 1 - s T + ...
 agree to first order; they differ by (omega tau)^2 / 2 in amplitude, so the experiment must put energy
 where omega tau is near 1 (about 200 rad/s), while the hanging pendulum's response to a sine falls like
-1 / omega^2 and must stay well above one encoder count.
+1 / omega^2 and must stay well above one encoder count. (The course's full diagnosis,
+:func:`pendcon_course.identification.diagnose`, can be run on the records with :func:`diagnosed_causes`
+to compare; it takes 10-60 s and is not what grades.)
 """
 from __future__ import annotations
 
@@ -20,13 +42,18 @@ from functools import lru_cache
 
 import numpy as np
 
+from scipy.signal import butter, lfilter, sosfiltfilt
+
+from ..identification.comparison import measured, simulate_record
 from ..identification.frequency import lockin
 from ..parameters import NOMINAL
+from ..plant import Plant
 from ..refrig import Effect, ReferenceRig
 from .checks import Feedback, call
 from .variant import rng as variant_rng
 
-__all__ = ["EXERCISE", "TAU", "budget", "record_on", "diagnosed_causes", "check_experiment", "KINDS"]
+__all__ = ["EXERCISE", "TAU", "budget", "record_on", "assess", "diagnosed_causes", "check_experiment", "KINDS",
+           "GAIN_FREEDOM", "MIN_SEPARATION", "FLOOR_FACTOR"]
 
 EXERCISE = "ex02_delay_vs_lag"
 TAU = 0.005
@@ -39,6 +66,21 @@ MAX_SAMPLES = 20_000
 """Largest record the grader accepts (the diagnosis of two records must stay fast)."""
 MIN_SAMPLE_TIME = 1e-5
 DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_psi_v": 0.10}
+GAIN_FREEDOM = 0.03
+"""Relative gain each hypothesis may add (the nominal model's amplitude error on a rig whose parameters
+deviate by :data:`DEVIATION_SPREAD`, about 1-2 %, with a margin)."""
+MIN_SEPARATION = 10.0
+"""Noise standard deviations the two hypotheses' best fits must lie apart (a chi^2 difference of 100)."""
+FLOOR_FACTOR = 3.0
+"""How many times larger than the rig deviations' effect the separation must be."""
+MIN_COUNTS = 1.0
+"""Smallest response (a sine's amplitude, encoder counts) the grader accepts: below one count only the
+reference rig's analogue jitter dithers the quantiser, which a real encoder need not do."""
+THETA_GRID = np.linspace(0.0, 0.030, 31)
+"""[s] the delays and lag time constants each hypothesis is fitted over (1 ms steps, then refined to
+0.1 ms around the best)."""
+SKIP = 0.3
+"""Fraction of a record skipped at its start for the fit (the start-up swing of the hanging pendulum)."""
 
 
 def budget(student: str | None = None) -> dict:
@@ -116,43 +158,200 @@ def _validate(fb, exp, b):
     return None
 
 
+def _apply(kind: str, theta: float, y: np.ndarray, ts: float) -> np.ndarray:
+    """E applied to a response ``y`` ((N, 2), from rest) sampled every ``ts`` [s]: a delay by ``theta``
+    (linear interpolation) or a lag 1/(1 + s theta) (Tustin)."""
+    y0 = y[0]
+    x = y - y0
+    if theta <= 0:
+        return y.copy()
+    if kind == "delay":
+        t = np.arange(len(y)) * ts
+        out = np.column_stack([np.interp(t - theta, t, x[:, j], left=0.0) for j in range(x.shape[1])])
+    else:
+        k = ts / (2 * theta + ts)
+        out = lfilter([k, k], [1.0, (ts - 2 * theta) / (2 * theta + ts)], x, axis=0)
+    return out + y0
+
+
+def _band(exp) -> float:
+    """[rad/s] the high-pass corner below the experiment's excitation: half a sine's frequency or a
+    chirp's start frequency; 20 rad/s for a step (whose energy lies below: it keeps little)."""
+    w = {"sine": exp.get("frequency"), "chirp": exp.get("w0")}.get(exp["experiment"])
+    return 0.5 * float(w) if w else 20.0
+
+
+def _highpass(y, ts, wc):
+    """Zero-phase 2nd-order Butterworth high-pass at ``wc`` [rad/s] of each column: removes the
+    hanging pendulum's slow free swing (its start-up transient, which depends on the friction and says
+    nothing about the input effect) and keeps the forced response."""
+    sos = butter(2, wc / (np.pi / ts), btype="highpass", output="sos")
+    return sosfiltfilt(sos, y, axis=0)
+
+
+def _best(y, ynom_hp, kind, ts, sl):
+    """(misfit [rad^2], theta, c): the hypothesis ``kind`` fitted to ``y`` over the samples ``sl``, both
+    high-passed (the effect is applied to the high-passed nominal response: linear filters commute)."""
+    def fit(theta):
+        f = _apply(kind, theta, ynom_hp, ts)[sl]
+        c = float(np.clip(np.sum(y[sl] * f) / max(np.sum(f * f), 1e-300), 1 - GAIN_FREEDOM, 1 + GAIN_FREEDOM))
+        return float(np.sum((y[sl] - c * f) ** 2)), c
+    vals = [fit(th)[0] for th in THETA_GRID]
+    i = int(np.argmin(vals))
+    lo, hi = THETA_GRID[max(i - 1, 0)], THETA_GRID[min(i + 1, THETA_GRID.size - 1)]
+    best = min(((fit(th), th) for th in np.linspace(lo, hi, 11)), key=lambda z: z[0][0])
+    return best[0][0], float(best[1]), best[0][1]
+
+
+def _amplitudes(t, y, w):
+    """Complex amplitudes A (one per column) of y ~ Re(A exp(j w t)) + a cubic drift (least squares)."""
+    tn = np.linspace(-1.0, 1.0, t.size)
+    X = np.column_stack([np.cos(w * t), -np.sin(w * t), np.polynomial.legendre.legvander(tn, 3)])
+    c = np.linalg.lstsq(X, y, rcond=None)[0]
+    return c[0] + 1j * c[1]
+
+
+def _response(kind, theta, w):
+    s = 1j * w
+    return np.exp(-s * theta) if kind == "delay" else 1.0 / (1.0 + s * theta)
+
+
+def _best_sine(A, A_nom, kind, w):
+    """min over theta and c of sum |A - c E_theta(j w) A_nom|^2 [rad^2] (the lock-in version of _best)."""
+    def fit(theta):
+        f = _response(kind, theta, w) * A_nom
+        c = float(np.clip(np.real(np.vdot(f, A)) / max(np.vdot(f, f).real, 1e-300), 1 - GAIN_FREEDOM,
+                          1 + GAIN_FREEDOM))
+        return float(np.sum(np.abs(A - c * f) ** 2))
+    vals = [fit(th) for th in THETA_GRID]
+    i = int(np.argmin(vals))
+    fine = np.linspace(THETA_GRID[max(i - 1, 0)], THETA_GRID[min(i + 1, THETA_GRID.size - 1)], 21)
+    return min(fit(th) for th in fine)
+
+
+def _assess_sine(exp, recs, ynom, sl, dev_sims):
+    """The sine's assessment on lock-in amplitudes at its frequency (the start-up swing, whose shape
+    depends on the friction, is not used); amplitude variance 2 sigma^2 / N per part."""
+    rec = recs["delay"]
+    w, t = float(exp["frequency"]), rec.t[sl]
+    var = 2.0 * _sigma2() / t.size
+    A_nom = _amplitudes(t, ynom[sl], w)
+    other = {"delay": "lag", "actuator_lag": "delay"}
+    truth = {"delay": _response("delay", TAU, w) * A_nom, "actuator_lag": _response("lag", TAU, w) * A_nom}
+    sep = min(np.sqrt(_best_sine(truth[c], A_nom, other[c], w) / var) for c in truth)
+    floor = max(np.sqrt(min(_best_sine(_amplitudes(t, yd[sl], w), A_nom, k, w) for k in ("delay", "lag")) / var)
+                for yd in dev_sims)
+    named = {}
+    for c, r in recs.items():
+        A = _amplitudes(t, measured(r)[sl], w)
+        named[c] = "delay" if _best_sine(A, A_nom, "delay", w) < _best_sine(A, A_nom, "lag", w) else "actuator_lag"
+    return float(sep), float(floor), named
+
+
+def _sigma2():
+    """Noise variance per sample [rad^2]: quantisation plus the reference rig's analogue jitter."""
+    res = NOMINAL.encoder_resolution
+    return res * res * (1.0 / 12.0 + 0.3 ** 2)
+
+
+@lru_cache(maxsize=32)
+def _assess(items: tuple, student: str | None):
+    exp = dict(items)
+    recs = {c: record_on(exp, Effect(c, {p: TAU}), student) for c, p in (("delay", "tau"), ("actuator_lag", "T"))}
+    rec = recs["delay"]
+    ts, n = rec.sample_time, len(rec)
+    sl, wc = slice(int(SKIP * n), int(0.95 * n)), _band(exp)
+    ynom = simulate_record(Plant.nominal(), rec)
+    dev_sims = [simulate_record(Plant.nominal(params=NOMINAL.with_(
+        **{k: getattr(NOMINAL, k) * (1 + sign * v) for k, v in DEVIATION_SPREAD.items()})), rec)
+        for sign in (+1, -1)]                            # the rig deviations' extreme corners
+    if exp["experiment"] == "sine":
+        sep, floor, named = _assess_sine(exp, recs, ynom, sl, dev_sims)
+    else:
+        hp = lambda y: _highpass(y, ts, wc)  # noqa: E731
+        yn = hp(ynom)
+        truth = {"delay": hp(_apply("delay", TAU, ynom, ts)), "actuator_lag": hp(_apply("lag", TAU, ynom, ts))}
+        other = {"delay": "lag", "actuator_lag": "delay"}
+        sep = min(np.sqrt(_best(truth[c], yn, other[c], ts, sl)[0] / _sigma2()) for c in truth)
+        floor = max(np.sqrt(min(_best(hp(yd), yn, k, ts, sl)[0] for k in ("delay", "lag")) / _sigma2())
+                    for yd in dev_sims)
+        named = {}
+        for c, r in recs.items():
+            y = hp(measured(r))
+            fits = {k: _best(y, yn, k, ts, sl)[0] for k in ("delay", "lag")}
+            named[c] = "delay" if fits["delay"] < fits["lag"] else "actuator_lag"
+    a = sl.start
+    amp = abs(lockin(rec.t[a:], rec.phi[a:], float(exp["frequency"]))[0]) / NOMINAL.encoder_resolution \
+        if exp["experiment"] == "sine" else float(np.std(rec.phi[a:]) / NOMINAL.encoder_resolution)
+    return {"separation": float(sep), "floor": float(floor), "named": named,
+            "response_counts": float(amp)}
+
+
+def _key(exp):
+    return tuple(sorted((k, exp[k] if k == "experiment" else float(exp[k]))
+                        for k in ("experiment", *KINDS[exp["experiment"]])))
+
+
+def assess(experiment: dict, student: str | None = None) -> dict:
+    """What the grader sees of ``experiment`` (a second or two; cached): ``separation`` (noise standard
+    deviations between the 5 ms delay and the best-fitting lag and vice versa, the smaller), ``floor``
+    (the same measure for what the rig's parameter deviations change beyond a gain), ``named`` (what the
+    better-fitting hypothesis is on the student's delay and lag records) and ``response_counts`` (the
+    response's size in encoder counts: a sine's amplitude, else its standard deviation). Raises
+    ValueError for an experiment outside the budget."""
+    fb = Feedback("experiment")
+    if _validate(fb, experiment, budget(student)) is not None:
+        raise ValueError("; ".join(fb.messages))
+    return dict(_assess(_key(experiment), student))
+
+
 def check_experiment(func, student: str | None = None) -> Feedback:
-    """``func() -> experiment dict`` (see :data:`KINDS`): does the course's diagnosis, run on the
-    experiment alone, name a 5 ms delay ``delay`` and a 5 ms lag ``actuator_lag``?"""
+    """``func() -> experiment dict`` (see :data:`KINDS`): does it separate a 5 ms delay from a 5 ms lag,
+    by the physics and on the student's own records (see the module docstring)?"""
     fb = Feedback("an experiment that separates a delay from a lag")
     b = budget(student)
     exp, err = call(fb, func) if callable(func) else (func, None)
     if err is not None or _validate(fb, exp, b) is not None:
         return fb
     kind = exp["experiment"]
-    key = tuple(sorted((k, exp[k] if k == "experiment" else float(exp[k]))
-                       for k in ("experiment", *KINDS[kind])))
-    got = _diagnosed(key, student)
-    if got["delay"][0] == "delay" and got["actuator_lag"][0] == "actuator_lag":
-        return fb.note(f"the diagnosis of your {kind} names the delay rig 'delay' and the lag rig "
-                       "'actuator_lag'")
-    fb.fail(f"the course's diagnosis of your {kind} says '{got['delay'][0]}' for the 5 ms delay and "
-            f"'{got['actuator_lag'][0]}' for the 5 ms lag")
-    count = NOMINAL.encoder_resolution
+    got = _assess(_key(exp), student)
+    sep, floor, named = got["separation"], got["floor"], got["named"]
+    right = named == {"delay": "delay", "actuator_lag": "actuator_lag"}
+    if kind == "sine" and got["response_counts"] < MIN_COUNTS:
+        return fb.fail(f"the response at {exp['frequency']:g} rad/s is only {got['response_counts']:.2f} encoder "
+                       "counts: below a count the quantiser hides the difference on a real encoder; use a "
+                       "lower frequency or more amplitude (the response falls like 1/omega^2)")
+    if sep >= MIN_SEPARATION and sep >= FLOOR_FACTOR * floor and right:
+        return fb.note(f"your {kind} puts the 5 ms delay and the 5 ms lag {sep:.0f} noise standard deviations "
+                       f"apart ({sep / max(floor, 1e-9):.0f} times what the rig's parameter deviations do), "
+                       "and on your records the right one fits better on both rigs")
+    if sep >= MIN_SEPARATION and sep >= FLOOR_FACTOR * floor:
+        return fb.fail(f"by the physics your {kind} separates them ({sep:.0f} noise standard deviations), but "
+                       f"on your records the better fit names the delay rig '{named['delay']}' and the lag "
+                       f"rig '{named['actuator_lag']}': use a longer record to average the noise down")
+    if sep < MIN_SEPARATION:
+        fb.fail(f"your {kind} puts the 5 ms delay and the best-fitting lag only {sep:.1f} noise standard "
+                f"deviations apart (at least {MIN_SEPARATION:g} needed)")
+    else:
+        fb.fail(f"your {kind} puts the 5 ms delay and the best-fitting lag {sep:.0f} noise standard deviations "
+                f"apart, but the rig's own small parameter deviations change the response by {floor:.0f} on "
+                f"the same scale (the separation must be at least {FLOOR_FACTOR:g} times that): the "
+                "difference is where the nominal model itself is unsure")
     if kind == "step":
         return fb.fail("a step's energy is at low frequency, where exp(-s tau) and 1/(1 + s T) agree to "
                        "first order (both shift the response by 5 ms): excite near omega = 1/tau")
     if kind == "sine":
-        w = float(exp["frequency"])
-        wt = w * TAU
-        rec = got["delay"][1]
-        a = int(0.3 * len(rec))
-        amp = abs(lockin(rec.t[a:], rec.phi[a:], w)[0]) / count
+        wt = float(exp["frequency"]) * TAU
         if wt < 0.35:
             return fb.fail(f"at omega tau = {wt:.2f} the delay and the lag differ by only "
                            f"{100 * (1 - 1 / np.sqrt(1 + wt * wt)):.1f} % in amplitude, as much as the rig's "
                            "own parameter deviations: go to a higher frequency")
-        if amp < 3.0:
-            return fb.fail(f"the response at {w:g} rad/s is only {amp:.1f} encoder counts: below a few "
-                           "counts quantisation and noise hide the difference; use a lower frequency or "
-                           "more amplitude (the response falls like 1/omega^2)")
-        return fb.fail("try a longer record (more periods average the noise down) or a nearby "
-                       "frequency")
+        if got["response_counts"] < 3.0 and sep < MIN_SEPARATION:
+            return fb.fail(f"the response at {exp['frequency']:g} rad/s is only {got['response_counts']:.1f} "
+                           "encoder counts: below a few counts quantisation and noise hide the difference; use "
+                           "a lower frequency or more amplitude (the response falls like 1/omega^2)")
+        return fb.fail("use the whole amplitude and duration of your budget (more periods average the noise "
+                       "down), or a nearby frequency")
     return fb.fail("a chirp spreads its energy over many frequencies, most where the two effects agree "
                    "or where the response is below the encoder's resolution; put it where omega tau "
                    "is near 1 and the response is several counts")
