@@ -9,7 +9,7 @@ feedback a student can use.
   personal variants (``STUDENT_ID``).
 * one grader module per exercise, ``exNN_topic`` (NN = the course notebook).
 
-Exercises of notebooks 01-04 and what their graders check (every number a student draws comes from
+Exercises of notebooks 01-04 and 09 and what their graders check (every number a student draws comes from
 ``STUDENT_ID``; data come from the course's reference rig, i.e. they are synthesized):
 
 ====================== =============================================================================
@@ -23,7 +23,8 @@ ex02_detective         ``ratio_table(records)`` (own lock-in) on fresh sines of 
                        mystery rig against its hidden effect, within tolerances derived from the
                        course's diagnosis (:data:`.ex02_detective.TOLERANCE`)
 ex02_delay_vs_lag      the student's experiment, recorded on a 5 ms delay rig and a 5 ms lag rig
-                       within a drawn budget: the course's diagnosis must name both
+                       within a drawn budget: the two hypotheses' best fits far enough apart for
+                       the noise and the rig's deviations, and right on the student's records
 ex03_pole_placement    ``place(A, B, poles)`` (Ackermann) on random systems, repeated poles included
 ex03_design_to_spec    a controller: stable on the nominal and extended plant, the 6 V disturbance
                        on the nonlinear extended plant with the limit within a drawn peak and
@@ -32,7 +33,14 @@ ex04_lq_weights        ``lq_feedback(p, r, q_e)``: stabilising and optimal (r F 
                        the student's own closed loop) for the student's rig and fresh weights
 ex04_h2_to_spec        a controller: as ex03 plus stable with the all-pass and a T_i roll-off of at
                        least -50 dB/decade, with tighter drawn bounds
+ex09_import_calibrate  the ``import`` map of a personal foreign log (format drawn from the id) on a
+                       fresh log against the rig's truth; ``calibrate_log(path)`` on another fresh
+                       log: the judged base parameters within their intervals
+ex09_identifiability   ``same_records(rig, m2)``: a twin rig with another m2, equal base parameters
+                       and equal simulated records (the student's rig and two fresh ones)
 ====================== =============================================================================
+
+Exercises of notebooks 05-08: ``docs/teaching.md`` lists them all with what they check.
 
 Every exercise also has a free-text question (an nbgrader answer cell whose rubric only the
 instructor's version shows).
