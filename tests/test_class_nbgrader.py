@@ -5,7 +5,10 @@ one assignment, ``nbgrader generate_assignment`` releases it, one solved and one
 The assignment holds ex06_dk_history (a grade cell, 2 points, and a free-text answer, 2 points, graded
 by hand) and ex08_record_step (a grade cell, 2 points: the recording is made again on the autograder). The command-line tools run as an instructor
 would run them (the venv's ``nbgrader``; its gradebook migrations call ``alembic``, so the venv's bin
-folder must be on PATH)."""
+folder must be on PATH).
+
+A second course grades the detective under a class secret (the instructor's recordings released with
+it; a submission with the truth a student's own machine computes gets no points for the verdict)."""
 import os
 import shutil
 import subprocess
@@ -105,3 +108,58 @@ def test_fill_ids_command_line(tmp_path, capsys):
     assert main(["fill-ids", "ps1", "--course", str(tmp_path)]) == 0          # a second run keeps it
     assert "kept carol" in capsys.readouterr().out
     assert main(["fill-ids", "ps2", "--course", str(tmp_path)]) == 2
+
+
+@pytest.mark.slow
+def test_autograde_judges_the_detective_under_the_class_secret(tmp_path, monkeypatch):
+    """A class with a secret: the instructor records the cases, a student who hands in the solution gets
+    the verdict's points, one who hands in the truth read from the public variant (what their own
+    machine computes without the secret) gets none for it; both keep the lock-in's points."""
+    from pendcon_course.exercises import ex02_detective as det
+    from pendcon_course.exercises import variant as var
+    secret = "a class secret for the test"
+    for k in (var.SECRET_ENV, var.SECRET_FILE_ENV, det.CASES_ENV, "JUPYTERHUB_USER"):
+        monkeypatch.delenv(k, raising=False)
+
+    def truth(sid, keyed):
+        if keyed:
+            monkeypatch.setenv(var.SECRET_ENV, secret)
+        eff = det.variant(sid)[0]
+        monkeypatch.delenv(var.SECRET_ENV, raising=False)
+        return eff
+    cheat = next(f"s{i}" for i in range(40) if truth(f"s{i}", False).cause != truth(f"s{i}", True).cause)
+    course, assignment = tmp_path / "course", "ps02"
+    src = course / "source" / assignment
+    src.mkdir(parents=True)
+    shutil.copy(os.path.join(ROOT, "solutions", "ex02_detective.ipynb"), src)
+    monkeypatch.setenv(var.SECRET_ENV, secret)
+    det.write_cases(["alice", cheat], src / "detective_cases")
+    monkeypatch.delenv(var.SECRET_ENV)
+    (course / "nbgrader_config.py").write_text(
+        "c = get_config()\n"
+        "c.CourseDirectory.course_id = 'pendcon'\n"
+        f"c.CourseDirectory.root = {str(course)!r}\n"
+        "c.ExecutePreprocessor.timeout = 300\n")
+    _nbgrader(course, "generate_assignment", assignment, "--force")
+    assert (course / "release" / assignment / "detective_cases" / "alice").is_dir()
+    public = truth(cheat, False)
+    for student in ("alice", cheat):
+        d = course / "submitted" / student / assignment
+        shutil.copytree(course / "release" / assignment / "detective_cases", d / "detective_cases")
+        nb = nbformat.read(os.path.join(ROOT, "solutions", "ex02_detective.ipynb"), as_version=4)
+        first = next(c for c in nb.cells if c.cell_type == "code")
+        first.source = first.source.replace('STUDENT_ID = ""', f'STUDENT_ID = "{student}"', 1)
+        if student == cheat:
+            cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "ex02_detective_verdict")
+            cell.source = (cell.source + "\n\n\ndef verdict(records):   # the truth read from the public variant\n"
+                           f"    return {{'cause': {public.cause!r}, 'parameters': {dict(public.parameters)!r}}}\n")
+        nbformat.write(nb, d / "ex02_detective.ipynb")
+    _nbgrader(course, "autograde", assignment, PENDCON_CLASS_SECRET=secret, JUPYTERHUB_USER="instructor")
+
+    from nbgrader.api import Gradebook
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
+        scores = {(s, g.name): g.auto_score for s in ("alice", cheat)
+                  for nbsub in gb.find_submission(assignment, s).notebooks for g in nbsub.grades}
+    assert scores[("alice", "ex02_detective_check_verdict")] == 5.0
+    assert scores[(cheat, "ex02_detective_check_verdict")] == 0.0
+    assert scores[("alice", "ex02_detective_check_table")] == scores[(cheat, "ex02_detective_check_table")] == 3.0
