@@ -239,7 +239,8 @@ class RecordedRig:
     """A student's rig in a class: the instructor's recordings of :data:`CATALOGUE` on it
     (:func:`write_cases`), served by the same calls as :class:`MysteryRig` (``rig.step(...)``,
     ``rig.sine(...)``, ``rig.chirp(...)`` with the catalogue's arguments). ``catalogue`` lists what was
-    recorded; ``records()`` returns all of it. A call with other arguments says what there is."""
+    recorded; ``records()`` returns all of it. A call with other arguments says what there is (a step's
+    ``t_step`` is not matched: every recorded step starts at 0.1 s)."""
 
     __slots__ = ("_recs", "catalogue", "u_max")
 
@@ -248,7 +249,7 @@ class RecordedRig:
         if not files:
             raise ValueError(f"{folder}: no recordings (.csv) in the case folder")
         self._recs = [dataio.load(os.path.join(folder, f)) for f in files]
-        self.catalogue = [(r.experiment, {k: r.meta[k] for k in ("amplitude", "frequency", "sample_time")
+        self.catalogue = [(r.experiment, {k: float(r.meta[k]) for k in ("amplitude", "frequency", "w0", "w1", "sample_time")
                                           if k in r.meta} | {"duration": round(len(r) * r.sample_time, 6)})
                           for r in self._recs]
         self.u_max = 10.0
@@ -275,7 +276,8 @@ class RecordedRig:
                                        duration=duration))
 
     def chirp(self, amplitude, w0, w1, sample_time, duration, **kw):
-        return self._find("chirp", dict(amplitude=amplitude, sample_time=sample_time, duration=duration))
+        return self._find("chirp", dict(amplitude=amplitude, w0=w0, w1=w1, sample_time=sample_time,
+                                        duration=duration))
 
     def __repr__(self):
         return f"RecordedRig({len(self._recs)} recordings of your rig by your instructor; the effect is hidden)"
