@@ -249,8 +249,11 @@ def check_import(maps, student: str | None = None) -> Feedback:
                        f"{1e3 * f['sample_time']:g} ms: is the time in seconds?")
     res = 2 * np.pi / f["counts"]
     ok = _compare(fb, "t", rec.t, truth.t, 1e-9)
+    uses_psi = any(m.replace(" ", "").startswith("psi=") for m in maps)
     for name, tol in (("phi", 0.01 * res), ("delta", 0.01 * res)):
         got = getattr(rec, name)
+        if name == "delta" and uses_psi and not ok:
+            break                         # delta = psi - phi inherits phi's error: phi's hint says it
         if name == "delta" and not np.max(np.abs(got - truth.delta)) <= tol \
                 and np.max(np.abs(got - (truth.phi + truth.delta))) <= 50 * tol:
             fb.fail(f"the elbow column is the absolute angle psi, not delta: map it as psi=... (the "
