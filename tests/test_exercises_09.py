@@ -11,7 +11,6 @@ from pendcon_course.exercises import ex09_identifiability as idf
 from pendcon_course.exercises import ex09_import_calibrate as imp
 from pendcon_course.exercises.build import ROOT, run_notebook
 from pendcon_course.logimport import import_log
-from pendcon_course.parameters import COURSE
 from tests.test_exercises import solution_ns
 
 NB_IMPORT, NB_TWIN = "ex09_import_calibrate.ipynb", "ex09_identifiability.ipynb"

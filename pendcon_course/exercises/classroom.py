@@ -16,7 +16,8 @@ The detective's hidden effect (exercise ``ex02_detective``) is hidden only under
 (``$PENDCON_CLASS_SECRET``, :mod:`.variant`). With the secret set, :func:`detective_cases` records each
 student's case for them (their rig is not simulated on their machine, which does not know the secret)::
 
-    PENDCON_CLASS_SECRET=... python -m pendcon_course.exercises.classroom detective-cases --out DIR ID ... [--roster FILE]
+    PENDCON_CLASS_SECRET=... python -m pendcon_course.exercises.classroom detective-cases \
+        --out DIR ID ... [--roster FILE]
 
 It writes ``DIR/<id>/NN_kind.csv`` (course data files, synthesized by the course's reference rig);
 hand ``DIR`` out as ``detective_cases/`` beside the exercise notebook.

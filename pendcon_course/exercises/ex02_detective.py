@@ -249,9 +249,9 @@ class RecordedRig:
         if not files:
             raise ValueError(f"{folder}: no recordings (.csv) in the case folder")
         self._recs = [dataio.load(os.path.join(folder, f)) for f in files]
-        self.catalogue = [(r.experiment, {k: float(r.meta[k]) for k in ("amplitude", "frequency", "w0", "w1", "sample_time")
-                                          if k in r.meta} | {"duration": round(len(r) * r.sample_time, 6)})
-                          for r in self._recs]
+        keys = ("amplitude", "frequency", "w0", "w1", "sample_time")
+        self.catalogue = [(r.experiment, {k: float(r.meta[k]) for k in keys if k in r.meta}
+                           | {"duration": round(len(r) * r.sample_time, 6)}) for r in self._recs]
         self.u_max = 10.0
 
     def records(self):
