@@ -62,9 +62,13 @@ _TORQUE = {"N m": 1.0, "mN m": 1e-3}                  # [N m per logged unit]
 _TIME = {"s": 1.0, "ms": 1e-3}                        # [s per logged unit]
 
 
-@lru_cache(maxsize=64)
 def variant(student: str | None = None) -> dict:
     """The student's rig (``rig``: named parameters, SI; the truth) and logger format (``format``)."""
+    return _variant(student_id(student))
+
+
+@lru_cache(maxsize=64)
+def _variant(student: str) -> dict:
     rng = variant_rng(student, EXERCISE)
     counts = int(rng.choice(_COUNTS))
     start = COURSE.with_(encoder_resolution=2 * np.pi / counts)
@@ -145,16 +149,19 @@ def _log(student: str, run: str):
                       sample_time=v["format"]["sample_time"], jitter=v["format"]["jitter"], u2_on=True)
 
 
-@lru_cache(maxsize=16)
 def usable_run(student: str | None, purpose: str = "yours") -> str:
     """The first recording ``purpose``, ``purpose-1``, ... of the student's rig that the course's own
     calibration (with the datasheet's START, :func:`~pendcon_course.calibration.foreign.datasheet_start`)
     accepts, as an instructor hands out only logs that work: a run that starts with the elbow spinning
     through many revolutions, or one the calibration's linear fit cannot invert, is recorded again
-    (about one in six)."""
+    (3 of 24 runs in a trial)."""
+    return _usable_run(student_id(student), purpose)
+
+
+@lru_cache(maxsize=16)
+def _usable_run(sid: str, purpose: str) -> str:
     from ..calibration import calibrate
     from ..calibration.foreign import datasheet_start, rig_parameters
-    sid = student_id(student)
     start = datasheet_start(rig_parameters(variant(sid)["rig"]))
     for k in range(RUNS):
         run = purpose if k == 0 else f"{purpose}-{k}"
