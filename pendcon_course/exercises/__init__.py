@@ -42,8 +42,9 @@ ex09_identifiability   ``same_records(rig, m2)``: a twin rig with another m2, eq
 
 Exercises of notebooks 05-08: ``docs/teaching.md`` lists them all with what they check.
 
-Every exercise also has a free-text question (an nbgrader answer cell whose rubric only the
-instructor's version shows).
+The exercises of notebooks 01-04 and 09 and ``ex06_dk_history`` also have a free-text question (an
+nbgrader answer cell whose rubric only the instructor's version shows); the other exercises of 05-08
+are graded automatically only.
 """
 from .checks import Feedback, NotYet
 from .ex01_linearization import check_linearization
