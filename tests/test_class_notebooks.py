@@ -1,4 +1,4 @@
-"""The exercises of notebooks 05-08 keep the class conventions: at least two per notebook, a grader
+"""The exercises of notebooks 05-09 keep the class conventions: at least two per notebook, a grader
 module each, STUDENT_ID in the first code cell, nbgrader metadata as nbgrader writes it, grade cells
 that end in ``.require()``, and student versions that keep the metadata and hide every solution."""
 import glob
@@ -11,13 +11,13 @@ import pytest
 
 from pendcon_course.exercises.build import ROOT
 
-SOLUTIONS = sorted(p for p in glob.glob(os.path.join(ROOT, "solutions", "ex0[5-8]_*.ipynb")))
+SOLUTIONS = sorted(p for p in glob.glob(os.path.join(ROOT, "solutions", "ex0[5-9]_*.ipynb")))
 KEYS = {"solution", "grade", "locked", "grade_id", "schema_version"}
 
 
-def test_at_least_two_exercises_per_notebook_05_to_08():
+def test_at_least_two_exercises_per_notebook_05_to_09():
     count = Counter(os.path.basename(p)[2:4] for p in SOLUTIONS)
-    assert all(count[nn] >= 2 for nn in ("05", "06", "07", "08")), count
+    assert all(count[nn] >= 2 for nn in ("05", "06", "07", "08", "09")), count
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=os.path.basename)
@@ -44,6 +44,7 @@ def test_conventions(path):
             assert m["solution"] and m["grade"] and "Rubric" in c.source
     assert any(c.metadata.nbgrader["grade"] and c.cell_type == "code" for c in graded)
     student = nbformat.read(os.path.join(ROOT, "exercises", os.path.basename(path)), as_version=4)
-    assert [c.metadata.get("nbgrader") for c in student.cells] == [c.metadata.get("nbgrader") for c in nb.cells]
+    kept = [c for c in nb.cells if not (c.cell_type == "code" and c.source.lstrip().startswith("# SOLUTION ONLY"))]
+    assert [c.metadata.get("nbgrader") for c in student.cells] == [c.metadata.get("nbgrader") for c in kept]
     text = "\n".join(c.source for c in student.cells)
     assert "SOLUTION" not in text and "Rubric" not in text
