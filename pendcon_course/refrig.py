@@ -151,10 +151,12 @@ class ReferenceRig:
 
     def open_loop(self, u, sample_time: float, experiment: str, equilibrium: str = "down-down",
                   **meta) -> Record:
-        """Apply the input sequence ``u`` [V] (ZOH) from rest and record it."""
+        """Apply the input sequence ``u`` [V] (ZOH) from rest and record what the encoders read
+        (true angles + the rig's encoder offsets ``offset_phi``, ``offset_delta``, as in
+        :meth:`closed_loop`; zero on the course's rig)."""
         u = np.asarray(u, dtype=float)
         res = self.simulator(sample_time, equilibrium=equilibrium).run(u.size, u=u)
-        cols = {"t": res.t, "u": u, "phi": self.measure(res.phi), "delta": self.measure(res.delta)}
+        cols = {"t": res.t, "u": u, "phi": self.measure(res.phi_meas), "delta": self.measure(res.delta_meas)}
         return Record(self._meta(experiment, equilibrium, sample_time, **meta), cols)
 
     def step(self, amplitude: float, sample_time: float, duration: float, t_step: float = 0.0,
