@@ -5,7 +5,9 @@ the active rig (``--rig START``, else ``$PENDCON_RIG``, else the course's own) a
 every other command accepts: START's parameters with the calibrated ones replaced, each written with
 its 95 % interval (or "kept from START: not identifiable") as a comment. Prints a short table, or with
 ``--json`` exactly one JSON object (CONTRACT: parameters, intervals, fit_before, fit_after,
-not_identifiable, evidence; plus base_parameters, noise_floor, poorly_determined and scale).
+not_identifiable, evidence; plus base_parameters, noise_floor, poorly_determined, scale and
+model_error, the relative model error left on held-out segments, which the profile carries as the
+diagnosis's tolerance).
 
 Unusable input (a bad file, too little motion, a fit no profile can hold) is one line and exit 2.
 """
@@ -45,6 +47,10 @@ def profile_notes(cal) -> dict:
             notes[name] = f"calibrated, 95 % [{lo:.6g}, {hi:.6g}]"
     for name in cal.not_identifiable:
         notes[name] = "kept from START: not identifiable from records"
+    if cal.model_error is not None:
+        worst = max(cal.model_errors, key=cal.model_errors.get)
+        notes["model_error"] = (f"measured: relative model error on held-out segments, largest over "
+                                f"the records ({worst}); the diagnosis's tolerance")
     return notes
 
 
@@ -78,6 +84,10 @@ def run(args) -> int:
     for f in cal.fit_after:
         out.append(f"held-out fit {f}: {cal.fit_before[f]:.2f} % -> {cal.fit_after[f]:.3f} % "
                    f"(noise floor ~{cal.noise_floor[f]:.3f} %)")
+    if cal.model_error is not None:
+        out.append(f"model error left on held-out segments (beyond the encoder noise): "
+                   f"{100 * cal.model_error:.3g} % of the response, written as model_error "
+                   f"(the diagnosis's tolerance)")
     out += ["", cal.evidence]
     print("\n".join(out))
     return 0

@@ -27,6 +27,7 @@ from .base import BASE, CalibrationError, base_from_named, m12c_structural_zero,
     named_start
 from .intervals import (NEXT_EXPERIMENT, interval_halfwidth, named_intervals, not_identifiable,
                         poorly_determined)
+from .model_error import held_out_model_error, uncertainty_model_error
 from .records import from_record
 from .segment_sim import N_TH
 
@@ -58,6 +59,9 @@ class Calibration:
     n_held_out: int = 0
     iterations: int = 0
     input_timing: dict = field(default_factory=dict)  # [s] per record: how late the inputs act
+    model_errors: dict = field(default_factory=dict)  # [-] per record: held-out relative model error
+    model_error: float | None = None                  # [-] the profile's model_error (the larger of
+    model_error_uncertainty: float = 0.0              #   those and this: the parameters' spread)
 
     def changed(self) -> dict:
         """Named parameters whose value differs from START's."""
@@ -76,6 +80,9 @@ class Calibration:
                 "not_identifiable": list(self.not_identifiable),
                 "poorly_determined": list(self.poorly_determined), "scale": self.scale,
                 "input_timing": {k: float(f"{v:.6g}") for k, v in self.input_timing.items()},
+                "model_error": None if self.model_error is None else float(f"{self.model_error:.3g}"),
+                "model_errors": {k: float(f"{v:.3g}") for k, v in self.model_errors.items()},
+                "model_error_uncertainty": float(f"{self.model_error_uncertainty:.3g}"),
                 "evidence": self.evidence}
 
 
@@ -87,7 +94,13 @@ def _nrmse(y, yhat):
 def held_out_fits(cal_records, th, offsets, seg_all, tau=None) -> dict:
     """CONTRACT fit [%] per record on its held-out segments, each simulated with the parameters
     ``th``, ``offsets`` from its own best initial state (:func:`.shooting.fit_initial_states`)."""
-    out = {}
+    return {name: float(np.mean([_nrmse(y[:, c], yhat[:, c]) for c in range(2)]))
+            for name, y, yhat in _held_out(cal_records, th, offsets, seg_all, tau)}
+
+
+def _held_out(cal_records, th, offsets, seg_all, tau=None):
+    """(record name, measured (n, 2), predicted (n, 2)) over each record's held-out samples."""
+    out = []
     for r, rec in enumerate(cal_records):
         sel = seg_all.rec == r
         if not np.any(sel):
@@ -100,8 +113,7 @@ def held_out_fits(cal_records, th, offsets, seg_all, tau=None) -> dict:
         x0 = shooting.fit_initial_states(th, offsets, seg)
         yhat = shooting.predict(th, offsets, x0, seg)
         m = seg.mask
-        fits = [_nrmse(seg.y[..., c][m], yhat[..., c][m]) for c in range(2)]
-        out[rec.name] = float(np.mean(fits))
+        out.append((rec.name, seg.y[m], yhat[m]))
     return out
 
 
@@ -192,6 +204,12 @@ def calibrate(records, start) -> Calibration:
     held = shooting.build_segments(cal, held_out=True, offsets=offsets)
     before = held_out_fits(cal, _theta(base_start), (st["offset_phi"], st["offset_delta"]), held)
     after = held_out_fits(cal, ref.theta, ref.offsets, held, ref.tau)
+    # the model error the calibrated model leaves on held-out records: the rig's tolerance in the
+    # diagnosis (profile parameter model_error; START's is kept if no record's response is visible)
+    errors = held_out_model_error(_held_out(cal, ref.theta, ref.offsets, held, ref.tau), cal)
+    spread = uncertainty_model_error(st, base, fitted_names, ref.cov)
+    model_error = max([spread, *errors.values()])
+    named["model_error"] = float(min(model_error, 0.99))
     floor = {}
     for r, c in enumerate(cal):
         sel = held.rec == r
@@ -203,7 +221,9 @@ def calibrate(records, start) -> Calibration:
                          poorly_determined(base_t, fitted_names, hw), reps, scale,
                          linear=dict(lin.base), n_segments=ref.n_segments,
                          n_held_out=int(held.starts.size), iterations=ref.iterations,
-                         input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)})
+                         input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)},
+                         model_errors=errors, model_error=named["model_error"],
+                         model_error_uncertainty=spread)
     result.evidence = evidence(result)
     if clipped:
         result.evidence += (" Fitted below zero (their intervals say how far) and written as 0 in the profile: "
@@ -226,6 +246,11 @@ def evidence(c: Calibration) -> str:
     rel.sort(reverse=True)
     s = (f"On held-out segments the model's fit rose from {fb:.1f} % (START) to {fa:.2f} % (the noise "
          f"floor is about {fl:.2f} %); largest changes: {', '.join(r[2] for r in rel[:3])}. ")
+    if c.model_error is not None:
+        held = max(c.model_errors.values()) if c.model_errors else 0.0
+        s += (f"Model error written to the profile (the diagnosis's tolerance): {100 * c.model_error:.2g} % "
+              f"of the response (held-out segments leave {100 * held:.2g} % beyond the encoder noise; the "
+              f"parameters' uncertainty moves a 3 s step by {100 * c.model_error_uncertainty:.2g} %). ")
     s += (f"Scale fixed by {c.scale}. Records determine only combinations of the masses, lengths and "
           f"inertias: {', '.join(c.not_identifiable)} are not identifiable and kept from START.")
     if c.poorly_determined:

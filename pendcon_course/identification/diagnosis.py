@@ -203,16 +203,17 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
 
     ``params``: the rig's parameters (default :data:`pendcon_course.parameters.NOMINAL`, the active
     rig); ``plant``: the whole model instead (default :meth:`Plant.nominal` of ``params``).
-    ``tolerance``: the relative model error [-] the rig's model is allowed (default
-    :data:`.selection.DEFAULT_TOLERANCE`). ``max_nfev``: iterations allowed to each output-error fit.
+    ``tolerance``: the relative model error [-] the rig's model is allowed (default: the rig
+    profile's ``model_error``, which ``calibrate`` writes from held-out records). ``max_nfev``: iterations allowed to each output-error fit.
     """
     t0 = time.perf_counter()
     if not records:
         raise ValueError("diagnose needs at least one record")
-    tol = sel.DEFAULT_TOLERANCE if tolerance is None else float(tolerance)
+    plant = plant or Plant.nominal(params=params if params is not None else NOMINAL)
+    tol = float(getattr(plant.params, "model_error", sel.DEFAULT_TOLERANCE)) if tolerance is None \
+        else float(tolerance)
     if not (np.isfinite(tol) and 0.0 <= tol < 1.0):
         raise DataError(f"tolerance must be a relative model error in [0, 1), got {tolerance!r}")
-    plant = plant or Plant.nominal(params=params if params is not None else NOMINAL)
     seen = set()
     keys = [_key(r, seen) for r in records]
     y_all = [measured(r) for r in records]
@@ -241,11 +242,10 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
         diag.elapsed = time.perf_counter() - t0
         return diag
     for j, i in enumerate(idx):       # the model error the rig's model leaves, relative to the response
-        a = np.array([sel.response_rms(ym[j][:, c], noise[j][c]) for c in range(2)])
-        e = np.sqrt(np.maximum(np.mean((ym[j] - ynom[j]) ** 2, axis=0) - noise[j] ** 2, 0.0))
-        ok = a > 3 * noise[j]
-        if np.any(ok):
-            diag.model_error[keys[i]] = float(np.max(e[ok] / a[ok]))
+        rel = [sel.relative_model_error(ym[j][:, c], ynom[j][:, c], noise[j][c]) for c in range(2)]
+        rel = [v for v in rel if v is not None]
+        if rel:
+            diag.model_error[keys[i]] = max(rel)
     nominal = sel.score(ym, ynom, ynom, sig, nfit, 0)
     points = _ratio_points(recs, ynom, nfit)
     fits, scored, sims = {}, {}, {}

@@ -4,8 +4,8 @@
 leaves a model error, a fraction of the response. Every residual is therefore judged against a floor
 per record and channel, ``floor^2 = sigma^2 + (tolerance * A)^2``: ``sigma`` the encoder noise
 (:func:`noise_sigma`), ``A`` the RMS of the measured response above the noise, ``tolerance`` the
-relative model error the rig's model is allowed (:data:`DEFAULT_TOLERANCE`, or the user's: the
-held-out error its calibration left). The diagnosis also *measures* the model error the rig's model
+relative model error the rig's model is allowed (the rig profile's ``model_error``, which
+``calibrate`` writes from held-out records; or the user's). The diagnosis also *measures* the model error the rig's model
 leaves (the nominal residual relative to ``A``) and reports it, so a user can see what to set.
 
 Every record is split in time: the first :data:`FIT_FRACTION` of its samples are the *fit segment*
@@ -40,9 +40,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..parameters import COURSE
+
 __all__ = ["FIT_FRACTION", "Z_SIGNIFICANT", "MIN_RELATIVE_GAIN", "NONE_MISFIT", "TIE_RATIO",
            "EXPLAINED_MISFIT", "MECHANICS_GAIN", "FLOOR_TIE", "DEFAULT_TOLERANCE", "noise_sigma", "response_rms",
-           "floor_sigma", "split", "Score", "score", "decide"]
+           "floor_sigma", "relative_model_error", "split", "Score", "score", "decide"]
 
 FIT_FRACTION = 0.7
 Z_SIGNIFICANT = 5.0
@@ -55,10 +57,11 @@ FLOOR_TIE = 2.0
 """Candidates that both leave at most this many floor variances (residual RMS within about 1.4 floors)
 explain the data alike: they tie whatever their ratio (the simplest is named: joint-1 friction or a
 gain, not all the mechanics that contain them)."""
-DEFAULT_TOLERANCE = 0.02
-"""Relative model error [-] the rig's model is allowed by default: 2 % of the response. The course's
-rig model leaves 1.7-2.1 % on the long step (its documented parameter deviations of 1-10 %); a real
-rig's calibrated model typically leaves a few per cent: set the held-out error calibrate reports."""
+DEFAULT_TOLERANCE = COURSE.model_error
+"""Relative model error [-] the course's rig model is allowed: its profile's ``model_error`` (2 %: the
+course's model leaves 1.6-2.2 % on the long step, its documented parameter deviations of 1-10 %). The
+diagnosis takes the rig profile's ``model_error`` (which ``calibrate`` writes: the error the
+calibrated model leaves on held-out records) unless the user gives a tolerance."""
 
 
 def noise_sigma(y) -> float:
@@ -86,6 +89,20 @@ def response_rms(y, sigma: float) -> float:
 def floor_sigma(y, sigma: float, tolerance: float) -> float:
     """The error floor of a channel: sqrt(sigma^2 + (tolerance * response RMS)^2) [y's unit]."""
     return float(np.hypot(sigma, tolerance * response_rms(y, sigma)))
+
+
+def relative_model_error(y, yhat, sigma: float) -> float | None:
+    """The model error a simulation ``yhat`` leaves on one channel ``y``, relative to the response:
+    sqrt(max(mean((y - yhat)^2) - sigma^2, 0)) / response RMS [-] (the encoder noise ``sigma``
+    taken off both); None when the response is not above the noise (RMS <= 3 sigma: nothing to be
+    relative to). The same measure for the diagnosis's nominal model and ``calibrate``'s held-out
+    records, so a calibrated profile's ``model_error`` is the tolerance the diagnosis needs."""
+    y = np.asarray(y, dtype=float)
+    a = response_rms(y, sigma)
+    if not a > 3.0 * sigma:
+        return None
+    e2 = float(np.mean((y - np.asarray(yhat, dtype=float)) ** 2))
+    return float(np.sqrt(max(e2 - sigma ** 2, 0.0)) / a)
 
 
 def split(n: int) -> int:

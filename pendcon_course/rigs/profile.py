@@ -88,6 +88,9 @@ def _check_value(where, name, value, field_):
         raise RigError(f"{where}: parameter '{name}' = {shown}: {_NONNEG_UNITS[unit]} must be finite and >= 0")
     if not math.isfinite(value) and name != "u_max":
         raise RigError(f"{where}: parameter '{name}' = {shown}: must be finite")
+    if name == "model_error" and not (0.0 <= value < 1.0):
+        raise RigError(f"{where}: parameter 'model_error' = {value!r}: a relative model error must be "
+                       f"in [0, 1) (0.03 for 3 % of the response)")
     if name.startswith("gear") and value == 0.0:
         raise RigError(f"{where}: parameter '{name}' = 0: a gear ratio must be non-zero (signed)")
     return value
