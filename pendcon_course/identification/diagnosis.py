@@ -53,6 +53,12 @@ RESTART_FACTORS = (0.5, 2.0)
 """The chosen cause is refitted from its fitted parameters with the first one (omega, tau, T, factor,
 r_c) scaled by these factors: a second optimum that explains the held-out data as well shows that the
 data do not determine the parameters."""
+RESTART_PROBE_NFEV = 3
+"""Iterations a restart gets before it is judged (:func:`_restart`)."""
+RESTART_ABANDON = 4.0
+"""A restart whose fit-segment cost after its probe is above this many times the best fit's is left
+there: the optimiser's cost only falls, but from four times the best it would have to fall further in
+its remaining iterations than a converging fit does (the restarts on data/ stop at 20-40 times)."""
 AMBIGUOUS_MISFIT = 1.15
 """A restart whose held-out misfit is within this factor of the best counts as explaining the data
 "as well"; ``AMBIGUOUS_SPREAD`` is the relative parameter difference that makes it a different answer."""
@@ -329,7 +335,7 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
         for f in _restart_starts(cand, best[0].parameters):   # each from the best fit so far
             start = dict(best[0].parameters)
             start.update(f)
-            new = fit_and_score(cand, max_nfev, start)
+            new = _restart(cand, start, best[0], max_nfev, fit_and_score)
             if new[2]["misfit"] < best[2]["misfit"]:          # a better optimum: take it
                 best, new = new, best
             others.append(new)
@@ -368,6 +374,19 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
     diag.evidence = _evidence(diag, nominal, scored, ranking, ties, fits, keys, records)
     diag.elapsed = time.perf_counter() - t0
     return diag
+
+
+def _restart(cand, start, best, max_nfev, fit_and_score):
+    """One restart of the chosen cause from ``start``: a probe of :data:`RESTART_PROBE_NFEV`
+    iterations first; a probe whose cost on the fit segments is still above :data:`RESTART_ABANDON`
+    times the best fit's is in a worse basin and is scored as it is (it cannot explain the held-out
+    data as well: the ambiguity check needs misfits within 15 %), the others continue from where the
+    probe stopped with the remaining iterations. (fit, simulations, score) as ``fit_and_score``."""
+    probe = fit_and_score(cand, min(RESTART_PROBE_NFEV, max_nfev), start)
+    rest = max_nfev - RESTART_PROBE_NFEV
+    if rest <= 0 or probe[0].cost > RESTART_ABANDON * best.cost:
+        return probe
+    return fit_and_score(cand, rest, probe[0].parameters)
 
 
 def _restart_starts(cand, p):

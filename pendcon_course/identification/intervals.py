@@ -9,7 +9,8 @@ at most :data:`DCHI2` = 3.84 above its minimum (Wilks).
 
 The profile is traced along the ridge of the quadratic approximation (the others moved as the
 covariance says they follow parameter i), corrected by one Gauss-Newton step of the others at every
-point, and searched outwards from the quadratic interval's end: where the chi^2 rises more slowly than
+point, and searched outwards from the quadratic interval's end (a point whose rise is within
+:data:`ACCEPT` of DCHI2 ends the search: the end is the quadratic's root through it): where the chi^2 rises more slowly than
 the quadratic guess (a resonance above the highest probed frequency) the interval grows, up to the
 cause's search bound. An interval that reaches a bound is *open* there: the data do not determine the
 parameter on that side (:attr:`ParameterInterval.open`). Work is in the cause's scaled coordinates
@@ -30,6 +31,11 @@ DCHI2 = 3.841459
 """chi^2 quantile (1 degree of freedom) of a two-sided 95 % profile interval."""
 MAX_STEPS = 4
 """Evaluations allowed per side of each parameter's profile."""
+ACCEPT = 0.25
+"""A profile point whose chi^2 rise is within this fraction of :data:`DCHI2` ends the search of that
+side: the end is placed where the quadratic through the minimum and that point reaches DCHI2
+(t sqrt(DCHI2 / d); the end is then known to a few per cent of its distance from the estimate, far
+better than the interval's own sampling spread)."""
 
 
 @dataclass
@@ -120,7 +126,7 @@ def profile_intervals(cand, plant, records, n_fit, x_best, steps=None, tolerance
             edge = (lo[i] - x_best[i]) if sign < 0 else (hi[i] - x_best[i])
             t = min(np.sqrt(DCHI2 * var), abs(edge))
             t_in, t_out = 0.0, None     # largest t known inside, smallest known outside
-            hit = False
+            hit, t_acc = False, None
             if not profile:
                 t_in = t
                 hit = t >= abs(edge) - 1e-12
@@ -144,13 +150,21 @@ def profile_intervals(cand, plant, records, n_fit, x_best, steps=None, tolerance
                         break
                 else:
                     t_out = t
+                if abs(d - DCHI2) <= ACCEPT * DCHI2:    # close enough: the quadratic's root
+                    t_acc = min(t * np.sqrt(DCHI2 / max(d, 1e-12)), abs(edge))
+                    break
                 if t_out is not None and t_out - t_in < 0.1 * max(t_out, 1e-12):
                     break
                 if t_out is None:       # still inside: go further (quadratic guess, at least x2)
                     t = min(abs(edge), max(2.0 * t, t * np.sqrt(DCHI2 / max(d, 1e-3))))
-                else:                   # bracketed: bisect
-                    t = 0.5 * (t_in + t_out)
-            t_end = t_in if t_out is None or hit else 0.5 * (t_in + t_out)
+                else:                   # bracketed: the quadratic's root, kept inside the bracket
+                    g = t * np.sqrt(DCHI2 / max(d, 1e-12))
+                    w = t_out - t_in
+                    t = float(np.clip(g, t_in + 0.1 * w, t_out - 0.1 * w))
+            if t_acc is not None:
+                t_end = t_acc
+            else:
+                t_end = t_in if t_out is None or hit else 0.5 * (t_in + t_out)
             t_end = min(np.hypot(t_end, 1.959964 * sys_shift[i]), abs(edge))
             end = x_best[i] + sign * t_end
             ends.append(end)
