@@ -66,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     d.add_argument("--tolerance", type=_tolerance, default=None, metavar="FRACTION",
                    help="relative model error the rig's model is allowed, e.g. 0.05 for 5 %% of the "
-                        "response (default 0.02; give the held-out error your calibration left)")
+                        "response (default: the rig profile's model_error, which calibrate writes; "
+                        "0.02 on the course's rig)")
     r = sub.add_parser("report", help="run the whole course headless on the bundled data",
                        description="Identification, every controller at its documented default, every "
                                    "evaluation; writes summary.json, controllers.json, plant.json and the "

@@ -87,8 +87,8 @@ class PlantParameters:
     model_error: float = _p(0.02, "-", "course rig: the course's model leaves 1.6 % (phi) and 2.2 % "
                                        "(delta) of the response on data/step_long.csv beyond the encoder "
                                        "noise (the reference rig's documented deviations), rounded to 2 %; "
-                                       "calibrate writes the relative model error it measures on held-out "
-                                       "records; the diagnosis's default tolerance")
+                                       "calibrate writes what its fit leaves (held-out segments, and its "
+                                       "parameters' spread on a 3 s step); the diagnosis's tolerance")
     # --- horizontal bar and spring (paper Sect. II and V) ---
     L0: float = _p(0.15, "m", "chosen: half length of the horizontal bar (2 L0 = 0.30 m)")
     m0: float = _p(0.050, "kg", "chosen: each of the two masses on the bar")

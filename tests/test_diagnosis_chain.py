@@ -10,8 +10,8 @@ reference rig built on the same truth, without the reference rig's documented de
 *is* the drawn rig), with an effect drawn from the registry seeded by (cause, seed), or none.
 
 Required: with nothing hidden, ``none`` against the calibrated profile; with an effect, that cause
-against the calibrated profile, its parameters inside their 95 % intervals where the records pin
-them (and the intervals are checked for coverage over many draws in
+against the calibrated profile (or ``none`` where the truth's own simulation shows that the
+protocol cannot see it), its parameters inside their 95 % intervals (and the intervals are checked for coverage over many draws in
 ``tests/test_diagnosis_intervals.py``), and ``parameters`` against START (the course's rig: the
 mechanics before calibration), whatever is hidden. The rigs are voltage rigs: the protocol's
 amplitudes are volts. Everything here is synthesized by the course's reference rig
@@ -29,7 +29,8 @@ from pendcon_course.identification import diagnose
 from pendcon_course.refrig import Effect, ReferenceRig, cause_rng, draw_effect
 from tests.calibration_helpers import make_draw
 from tests.identification_helpers import record
-from tests.test_diagnosis_hidden import SHORT
+from pendcon_course.identification import selection as sel
+from tests.test_diagnosis_hidden import SHORT, visible
 
 _CACHE = {}
 
@@ -63,6 +64,9 @@ def check_chain(tmp_path, tmp_path_factory, cause, seed):
     assert d.tolerance == fitted.model_error
     if cause == "none":
         assert d.cause == "none", d.evidence
+    elif d.cause == "none":      # only where the protocol cannot see the effect (the truth's own
+        # noise-free simulation changes by less than the floor: a resonance far above 6000 rad/s)
+        assert visible(recs, truth, effect, fitted.model_error) < sel.NONE_MISFIT, (effect, d.evidence)
     else:
         assert cause in {d.cause, *d.ties}, f"{effect}: {d.cause} (ties {d.ties}): {d.evidence}"
         if d.cause == cause:

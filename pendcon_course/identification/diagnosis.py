@@ -111,6 +111,7 @@ class Diagnosis:
     tolerance: float = sel.DEFAULT_TOLERANCE
     model_error: dict = field(default_factory=dict)       # path -> nominal RMS error / response RMS
     mechanics_with: dict | None = None                    # the input cause the mechanics were refitted on
+    mechanics_own: dict | None = None                     # nominal / fitted misfit on the mechanics' records
     ambiguous: dict | None = None                         # a restart as good with other parameters
 
     @property
@@ -329,6 +330,19 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
                 diag.plants["mechanics_base"] = oc.apply(plant, diag.mechanics_with["parameters"])
                 uses[MECHANICS] = use
                 cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
+    if MECHANICS in fits:
+        # the mechanics judged on the records they are fitted to (slow, at rest): mechanics that are
+        # off show there whatever else the fast records hold; if their fit removes most of the misfit
+        # there, calibrating comes first (an input cause cannot be judged on wrong mechanics)
+        own = [j for j in mech_use]
+        n0 = float(np.mean([nominal["per_record"][j] for j in own]))
+        m1 = float(np.mean([scored[MECHANICS]["per_record"][j] for j in own]))
+        diag.mechanics_own = {"nominal": n0, "fitted": m1,
+                              "records": [os.path.basename(recs[j].path or "") for j in own]}
+        sig_m = scored[MECHANICS]["z"] > sel.Z_SIGNIFICANT and scored[MECHANICS]["aic"] < nominal["aic"]
+        if (cause == "unexplained" and sig_m and n0 > sel.NONE_MISFIT
+                and m1 < (1.0 - sel.MECHANICS_GAIN) * n0):
+            cause, ties = MECHANICS, []
     if cause in fits and cause != MECHANICS:
         cand = get_cause(cause)
         best, others = (fits[cause], sims[cause], scored[cause]), []
@@ -524,10 +538,17 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
     if cause == "unexplained":
         b = ranking[0]
         me = _model_error_text(diag)
-        return (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
-                f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
-                f"outside the catalogue" + (f" ({me}; if that is what its calibration leaves, give it as "
-                f"the tolerance)." if me else "."))
+        txt = (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
+               f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
+               f"outside the catalogue" + (f" ({me}; calibrate the rig: the profile calibrate writes "
+               f"carries the model error its model leaves, and the diagnosis tolerates that)." if me else "."))
+        own = diag.mechanics_own
+        if own and MECHANICS in scored and own["fitted"] < 0.5 * own["nominal"] and own["nominal"] > sel.NONE_MISFIT:
+            txt += (f" The mechanics look off as well: a fit of the base parameters lowers the misfit of the "
+                    f"records it is fitted to ({', '.join(own['records'])}) from {own['nominal']:.3g} to "
+                    f"{own['fitted']:.3g}, but not enough to name them alone; run calibrate first, then "
+                    f"diagnose again.")
+        return txt
     s = scored[cause]
     if cause == MECHANICS:
         nom = base_parameters(diag.plants["nominal"].params, diag.plants["nominal"].config)
@@ -544,6 +565,9 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         nxt = [c for c in ranking if c != cause]
         if nxt:
             txt += f" The best other candidate, {nxt[0].replace('_', ' ')}, reaches {scored[nxt[0]]['misfit']:.3g}."
+        left = _left_over(diag, s)
+        if left:
+            txt += left
         return txt
     head = ""
     if cause == "resonance" and diag.amplitude_errors:
@@ -576,6 +600,19 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
                     f"held-out data as well (misfit {alt['misfit']:.3g})")
         txt += "; see next_experiment for the experiment that would."
     return txt
+
+
+def _left_over(diag, s) -> str:
+    """For ``parameters``: the records the mechanics fit leaves unexplained (something else may be
+    hidden too), as a sentence, or ''."""
+    per = s.get("per_record") or []
+    if not per or max(per) <= sel.EXPLAINED_MISFIT:
+        return ""
+    keys = [k for k in diag.fit_before if k not in diag.not_used]
+    worst = int(np.argmax(per))
+    name = os.path.basename(keys[worst]) if worst < len(keys) else f"record {worst + 1}"
+    return (f" The mechanics alone leave {name} at {per[worst]:.3g} {_floor_text(diag)}: something "
+            f"else may be hidden as well; it can only be judged on the calibrated mechanics.")
 
 
 def _ambiguous(restarts, best: dict, best_misfit: float):
