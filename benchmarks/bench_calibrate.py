@@ -30,6 +30,16 @@ def main(repeat: int = 3) -> None:
         foreign.write_foreign(path, log)
         recs.append(import_foreign(path, log))
     n = sum(len(r) for r in recs)
+    from pendcon_course.calibration import fitting
+    probe_cpu, orig = [], fitting.uncertainty_model_error
+
+    def timed(*args):          # the model_error's probe: the parameters' spread on a 3 s step
+        c = time.process_time()
+        out = orig(*args)
+        probe_cpu.append(time.process_time() - c)
+        return out
+
+    fitting.uncertainty_model_error = timed
     wall, cpu = [], []
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -45,6 +55,9 @@ def main(repeat: int = 3) -> None:
           f"Levenberg-Marquardt iterations")
     print(f"truth inside the 95 % intervals: {sum(cov.values())} of {len(cov)}; held-out fit "
           f"{min(cal.fit_after.values()):.3f}-{max(cal.fit_after.values()):.3f} %")
+    print(f"model_error written: {cal.model_error:.3g} (held-out {max(cal.model_errors.values()):.3g}, "
+          f"parameters' spread {cal.model_error_uncertainty:.3g}); its probe took "
+          f"{sorted(probe_cpu)[len(probe_cpu) // 2]:.2f} s CPU of each run")
 
 
 if __name__ == "__main__":

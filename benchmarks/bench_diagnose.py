@@ -4,6 +4,7 @@ Run on demand: ``.venv/bin/python benchmarks/bench_diagnose.py``. Prints the wal
 of the diagnosis (the numba kernel is compiled and cached before the clock starts), and the result.
 Never a timed assertion in the tests: timings depend on the machine and its load.
 """
+import os
 import time
 
 from pendcon_course import dataio
@@ -26,7 +27,8 @@ def main(repeat: int = 3) -> None:
     n = sum(len(r) for r in recs)
     print(f"loaded {len(recs)} files ({n} samples) in {t_load:.2f} s")
     print(f"diagnose: best {min(times):.2f} s, median {sorted(times)[len(times) // 2]:.2f} s "
-          f"over {repeat} runs (budget 10 s); simulations per candidate fit: {d.n_sim}")
+          f"over {repeat} runs (budget 10 s); simulations per candidate fit: {d.n_sim} "
+          f"({sum(d.n_sim.values())} in all); load average {os.getloadavg()[0]:.1f}")
     print(f"result: {d.cause} {d.parameters}")
 
 

@@ -58,7 +58,7 @@ RESTART_PROBE_NFEV = 3
 RESTART_ABANDON = 4.0
 """A restart whose fit-segment cost after its probe is above this many times the best fit's is left
 there: the optimiser's cost only falls, but from four times the best it would have to fall further in
-its remaining iterations than a converging fit does (the restarts on data/ stop at 20-40 times)."""
+its remaining iterations than a converging fit does (the restarts on data/ stop at about 25 times)."""
 AMBIGUOUS_MISFIT = 1.15
 """A restart whose held-out misfit is within this factor of the best counts as explaining the data
 "as well"; ``AMBIGUOUS_SPREAD`` is the relative parameter difference that makes it a different answer."""
@@ -262,14 +262,19 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
                or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * noise[j])]
     uses = {}
 
-    def fit_and_score(cand, nfev, start=None):
-        """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score)."""
+    def fit_and_score(cand, nfev, start=None, judge=None):
+        """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score).
+        ``judge(fit)`` False: the fit is not worth scoring (a restart in a worse basin): (fit, None,
+        a score with an infinite misfit)."""
         use = uses[cand.cause]
         if cand.cause == MECHANICS:
             cand = mechanics_candidate(plant)
         fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
                            [nfit[j] for j in use], points, max_nfev=nfev, start=start)
         diag.n_sim[cand.cause] = diag.n_sim.get(cand.cause, 0) + fr.n_sim
+        if judge is not None and not judge(fr):
+            return fr, None, sel.Score(misfit=float("inf"), aic=float("inf"), z=0.0,
+                                       n_params=len(cand.names), per_record=[])
         ys = [simulate_record(fr.plant, r) for r in recs]
         return fr, ys, sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
 
@@ -393,12 +398,15 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
 def _restart(cand, start, best, max_nfev, fit_and_score):
     """One restart of the chosen cause from ``start``: a probe of :data:`RESTART_PROBE_NFEV`
     iterations first; a probe whose cost on the fit segments is still above :data:`RESTART_ABANDON`
-    times the best fit's is in a worse basin and is scored as it is (it cannot explain the held-out
-    data as well: the ambiguity check needs misfits within 15 %), the others continue from where the
-    probe stopped with the remaining iterations. (fit, simulations, score) as ``fit_and_score``."""
-    probe = fit_and_score(cand, min(RESTART_PROBE_NFEV, max_nfev), start)
+    times the best fit's is in a worse basin and is left there unscored (misfit inf: it cannot
+    explain the held-out data as well, which the ambiguity check needs to within 15 %); the others
+    continue from where the probe stopped with the remaining iterations. (fit, simulations, score) as ``fit_and_score``."""
     rest = max_nfev - RESTART_PROBE_NFEV
-    if rest <= 0 or probe[0].cost > RESTART_ABANDON * best.cost:
+    if rest <= 0:
+        return fit_and_score(cand, max_nfev, start)
+    probe = fit_and_score(cand, RESTART_PROBE_NFEV, start,
+                          judge=lambda fr: fr.cost <= RESTART_ABANDON * best.cost)
+    if probe[1] is None:        # abandoned: in a worse basin, not scored (misfit inf)
         return probe
     return fit_and_score(cand, rest, probe[0].parameters)
 
