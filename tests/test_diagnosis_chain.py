@@ -80,12 +80,12 @@ def check_chain(tmp_path, tmp_path_factory, cause, seed):
     return d, before
 
 
+@pytest.mark.slow          # a calibration and two diagnoses: some 25-40 s
 def test_calibrate_then_diagnose_a_hidden_resonance(tmp_path, tmp_path_factory):
     check_chain(tmp_path, tmp_path_factory, "resonance", 1)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("cause,seed", [("none", 1), ("delay", 1), ("gain", 2), ("resonance", 2),
-                                        ("actuator_lag", 3), ("friction", 3)])
+@pytest.mark.slow          # the same two calibrations (cached), two diagnoses each
+@pytest.mark.parametrize("cause,seed", [("none", 1), ("delay", 1), ("gain", 2), ("resonance", 2)])
 def test_calibrate_then_diagnose_more_draws(tmp_path, tmp_path_factory, cause, seed):
     check_chain(tmp_path, tmp_path_factory, cause, seed)

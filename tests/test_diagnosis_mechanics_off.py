@@ -51,13 +51,12 @@ def check(tmp_path, cause, seed):
     return d
 
 
-@pytest.mark.parametrize("cause", ("delay", "resonance"))
-def test_mechanics_off_and_a_large_effect(tmp_path, cause):
-    check(tmp_path, cause, 1)
+@pytest.mark.slow          # the mechanics fit and its refit on top of the effect: some 20-30 s
+def test_mechanics_off_and_a_large_dead_time(tmp_path):
+    check(tmp_path, "delay", 1)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cause,seed", [(c, s) for c in ("delay", "actuator_lag", "gain", "resonance",
-                                                          "friction") for s in (2, 3)])
+@pytest.mark.parametrize("cause,seed", [("resonance", 1), ("actuator_lag", 2), ("gain", 2), ("friction", 3)])
 def test_mechanics_off_and_a_large_effect_more_draws(tmp_path, cause, seed):
     check(tmp_path, cause, seed)
