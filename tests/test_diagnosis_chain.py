@@ -11,13 +11,12 @@ reference rig built on the same truth, without the reference rig's documented de
 
 Required: with nothing hidden, ``none`` against the calibrated profile; with an effect, that cause
 against the calibrated profile (or ``none`` where the truth's own simulation shows that the
-protocol cannot see it), its parameters inside their 95 % intervals (and the intervals are checked for coverage over many draws in
-``tests/test_diagnosis_intervals.py``), and ``parameters`` against START (the course's rig: the
-mechanics before calibration), whatever is hidden. The rigs are voltage rigs: the protocol's
+protocol cannot see it), its parameters inside their 95 % intervals (their coverage over many
+draws is checked in ``tests/test_diagnosis_intervals.py``), and ``parameters`` against START (the
+course's rig: the mechanics before calibration), whatever is hidden. The rigs are voltage rigs: the protocol's
 amplitudes are volts. Everything here is synthesized by the course's reference rig
 (``pendcon_course/refrig.py``), not measured.
 """
-import numpy as np
 import pytest
 
 from pendcon_course import rigs

@@ -5,7 +5,8 @@ One concept per module: :mod:`.base` (the base parameters and how a profile carr
 in the base parameters), :mod:`.linear_fit` (global least squares), :mod:`.records` (a record through
 the known actuator, its segments), :mod:`.segment_sim` and :mod:`.shooting` (output-error refinement
 by multiple shooting, with a cluster-robust covariance), :mod:`.intervals` (95 % intervals,
-identifiability), :mod:`.fitting` (``calibrate``: the two steps and the held-out judgement),
+identifiability), :mod:`.fitting` (``calibrate``: the two steps and the held-out judgement), :mod:`.model_error`
+(the model error the fitted profile carries: the diagnosis's tolerance),
 :mod:`.command` (the command line) and :mod:`.foreign` (realistic foreign logs from a randomly drawn rig, for tests).
 
 The names below are imported on first use: the command line builds its parser from

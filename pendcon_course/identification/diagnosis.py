@@ -400,7 +400,8 @@ def _restart(cand, start, best, max_nfev, fit_and_score):
     iterations first; a probe whose cost on the fit segments is still above :data:`RESTART_ABANDON`
     times the best fit's is in a worse basin and is left there unscored (misfit inf: it cannot
     explain the held-out data as well, which the ambiguity check needs to within 15 %); the others
-    continue from where the probe stopped with the remaining iterations. (fit, simulations, score) as ``fit_and_score``."""
+    continue from where the probe stopped with the remaining iterations. (fit, simulations, score)
+    as ``fit_and_score``."""
     rest = max_nfev - RESTART_PROBE_NFEV
     if rest <= 0:
         return fit_and_score(cand, max_nfev, start)

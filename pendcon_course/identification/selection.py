@@ -5,7 +5,7 @@ leaves a model error, a fraction of the response. Every residual is therefore ju
 per record and channel, ``floor^2 = sigma^2 + (tolerance * A)^2``: ``sigma`` the encoder noise
 (:func:`noise_sigma`), ``A`` the RMS of the measured response above the noise, ``tolerance`` the
 relative model error the rig's model is allowed (the rig profile's ``model_error``, which
-``calibrate`` writes from held-out records; or the user's). The diagnosis also *measures* the model error the rig's model
+``calibrate`` writes; or the user's). The diagnosis also *measures* the model error the rig's model
 leaves (the nominal residual relative to ``A``) and reports it, so a user can see what to set.
 
 Every record is split in time: the first :data:`FIT_FRACTION` of its samples are the *fit segment*
