@@ -25,10 +25,10 @@ from pendcon_course.calibration.command import fitted_parameters, profile_notes
 from pendcon_course.calibration.foreign import rig_parameters
 from pendcon_course.causes import get
 from pendcon_course.identification import diagnose
+from pendcon_course.identification import selection as sel
 from pendcon_course.refrig import Effect, ReferenceRig, cause_rng, draw_effect
 from tests.calibration_helpers import make_draw
 from tests.identification_helpers import record
-from pendcon_course.identification import selection as sel
 from tests.test_diagnosis_hidden import SHORT, visible
 
 _CACHE = {}
