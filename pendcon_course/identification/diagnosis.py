@@ -211,7 +211,8 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
     ``params``: the rig's parameters (default :data:`pendcon_course.parameters.NOMINAL`, the active
     rig); ``plant``: the whole model instead (default :meth:`Plant.nominal` of ``params``).
     ``tolerance``: the relative model error [-] the rig's model is allowed (default: the rig
-    profile's ``model_error``, which ``calibrate`` writes from held-out records). ``max_nfev``: iterations allowed to each output-error fit.
+    profile's ``model_error``, which ``calibrate`` writes). ``max_nfev``: iterations allowed to each
+    output-error fit.
     """
     t0 = time.perf_counter()
     if not records:
@@ -405,9 +406,8 @@ def _restart(cand, start, best, max_nfev, fit_and_score):
     rest = max_nfev - RESTART_PROBE_NFEV
     if rest <= 0:
         return fit_and_score(cand, max_nfev, start)
-    probe = fit_and_score(cand, RESTART_PROBE_NFEV, start,
-                          judge=lambda fr: fr.cost <= RESTART_ABANDON * best.cost)
-    if probe[1] is None:        # abandoned: in a worse basin, not scored (misfit inf)
+    probe = fit_and_score(cand, RESTART_PROBE_NFEV, start, judge=lambda fr: False)   # not scored
+    if probe[0].cost > RESTART_ABANDON * best.cost:     # abandoned in a worse basin (misfit inf)
         return probe
     return fit_and_score(cand, rest, probe[0].parameters)
 
@@ -516,6 +516,9 @@ def _uses(which, rec):
     return True
 
 
+MECHANICS_HINT = 0.5
+"""An ``unexplained`` diagnosis says that the mechanics look off as well when their fit leaves less
+than this fraction of the misfit of the records it is fitted to (75 % removed names ``parameters``)."""
 LIGHT_DAMPING = 0.2
 """A fitted resonance with damping below this [-] is called lightly damped in the evidence."""
 
@@ -550,9 +553,11 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         txt = (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
                f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
                f"outside the catalogue" + (f" ({me}; calibrate the rig: the profile calibrate writes "
-               f"carries the model error its model leaves, and the diagnosis tolerates that)." if me else "."))
+               f"carries the model error its model leaves, and the diagnosis tolerates that)."
+                                           if me else "."))
         own = diag.mechanics_own
-        if own and MECHANICS in scored and own["fitted"] < 0.5 * own["nominal"] and own["nominal"] > sel.NONE_MISFIT:
+        if (own and MECHANICS in scored and own["fitted"] < MECHANICS_HINT * own["nominal"]
+                and own["nominal"] > sel.NONE_MISFIT):
             txt += (f" The mechanics look off as well: a fit of the base parameters lowers the misfit of the "
                     f"records it is fitted to ({', '.join(own['records'])}) from {own['nominal']:.3g} to "
                     f"{own['fitted']:.3g}, but not enough to name them alone; run calibrate first, then "
