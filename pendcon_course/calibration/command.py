@@ -48,9 +48,10 @@ def profile_notes(cal) -> dict:
     for name in cal.not_identifiable:
         notes[name] = "kept from START: not identifiable from records"
     if cal.model_error is not None:
-        worst = max(cal.model_errors, key=cal.model_errors.get)
-        notes["model_error"] = (f"measured: relative model error on held-out segments, largest over "
-                                f"the records ({worst}); the diagnosis's tolerance")
+        held = max(cal.model_errors.values()) if cal.model_errors else 0.0
+        notes["model_error"] = (f"measured by calibrate, the diagnosis's tolerance: the larger of the "
+                                f"held-out segments' {held:.3g} and the parameters' spread on a 3 s "
+                                f"step, {cal.model_error_uncertainty:.3g}")
     return notes
 
 
@@ -85,9 +86,11 @@ def run(args) -> int:
         out.append(f"held-out fit {f}: {cal.fit_before[f]:.2f} % -> {cal.fit_after[f]:.3f} % "
                    f"(noise floor ~{cal.noise_floor[f]:.3f} %)")
     if cal.model_error is not None:
-        out.append(f"model error left on held-out segments (beyond the encoder noise): "
-                   f"{100 * cal.model_error:.3g} % of the response, written as model_error "
-                   f"(the diagnosis's tolerance)")
+        held = max(cal.model_errors.values()) if cal.model_errors else 0.0
+        out.append(f"model error written as model_error (the diagnosis's tolerance): "
+                   f"{100 * cal.model_error:.3g} % of the response (held-out segments beyond the "
+                   f"encoder noise {100 * held:.3g} %, the parameters' spread on a 3 s step "
+                   f"{100 * cal.model_error_uncertainty:.3g} %)")
     out += ["", cal.evidence]
     print("\n".join(out))
     return 0
