@@ -53,6 +53,12 @@ RESTART_FACTORS = (0.5, 2.0)
 """The chosen cause is refitted from its fitted parameters with the first one (omega, tau, T, factor,
 r_c) scaled by these factors: a second optimum that explains the held-out data as well shows that the
 data do not determine the parameters."""
+RESTART_PROBE_NFEV = 3
+"""Iterations a restart gets before it is judged (:func:`_restart`)."""
+RESTART_ABANDON = 4.0
+"""A restart whose fit-segment cost after its probe is above this many times the best fit's is left
+there: the optimiser's cost only falls, but from four times the best it would have to fall further in
+its remaining iterations than a converging fit does (the restarts on data/ stop at about 25 times)."""
 AMBIGUOUS_MISFIT = 1.15
 """A restart whose held-out misfit is within this factor of the best counts as explaining the data
 "as well"; ``AMBIGUOUS_SPREAD`` is the relative parameter difference that makes it a different answer."""
@@ -105,6 +111,7 @@ class Diagnosis:
     tolerance: float = sel.DEFAULT_TOLERANCE
     model_error: dict = field(default_factory=dict)       # path -> nominal RMS error / response RMS
     mechanics_with: dict | None = None                    # the input cause the mechanics were refitted on
+    mechanics_own: dict | None = None                     # nominal / fitted misfit on the mechanics' records
     ambiguous: dict | None = None                         # a restart as good with other parameters
 
     @property
@@ -203,16 +210,18 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
 
     ``params``: the rig's parameters (default :data:`pendcon_course.parameters.NOMINAL`, the active
     rig); ``plant``: the whole model instead (default :meth:`Plant.nominal` of ``params``).
-    ``tolerance``: the relative model error [-] the rig's model is allowed (default
-    :data:`.selection.DEFAULT_TOLERANCE`). ``max_nfev``: iterations allowed to each output-error fit.
+    ``tolerance``: the relative model error [-] the rig's model is allowed (default: the rig
+    profile's ``model_error``, which ``calibrate`` writes). ``max_nfev``: iterations allowed to each
+    output-error fit.
     """
     t0 = time.perf_counter()
     if not records:
         raise ValueError("diagnose needs at least one record")
-    tol = sel.DEFAULT_TOLERANCE if tolerance is None else float(tolerance)
+    plant = plant or Plant.nominal(params=params if params is not None else NOMINAL)
+    tol = float(getattr(plant.params, "model_error", sel.DEFAULT_TOLERANCE)) if tolerance is None \
+        else float(tolerance)
     if not (np.isfinite(tol) and 0.0 <= tol < 1.0):
         raise DataError(f"tolerance must be a relative model error in [0, 1), got {tolerance!r}")
-    plant = plant or Plant.nominal(params=params if params is not None else NOMINAL)
     seen = set()
     keys = [_key(r, seen) for r in records]
     y_all = [measured(r) for r in records]
@@ -241,11 +250,10 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
         diag.elapsed = time.perf_counter() - t0
         return diag
     for j, i in enumerate(idx):       # the model error the rig's model leaves, relative to the response
-        a = np.array([sel.response_rms(ym[j][:, c], noise[j][c]) for c in range(2)])
-        e = np.sqrt(np.maximum(np.mean((ym[j] - ynom[j]) ** 2, axis=0) - noise[j] ** 2, 0.0))
-        ok = a > 3 * noise[j]
-        if np.any(ok):
-            diag.model_error[keys[i]] = float(np.max(e[ok] / a[ok]))
+        rel = [sel.relative_model_error(ym[j][:, c], ynom[j][:, c], noise[j][c]) for c in range(2)]
+        rel = [v for v in rel if v is not None]
+        if rel:
+            diag.model_error[keys[i]] = max(rel)
     nominal = sel.score(ym, ynom, ynom, sig, nfit, 0)
     points = _ratio_points(recs, ynom, nfit)
     fits, scored, sims = {}, {}, {}
@@ -255,14 +263,19 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
                or np.any(np.std(ynom[j][:nfit[j]], axis=0) > 3 * noise[j])]
     uses = {}
 
-    def fit_and_score(cand, nfev, start=None):
-        """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score)."""
+    def fit_and_score(cand, nfev, start=None, judge=None):
+        """Fit ``cand`` on its records, simulate every record with it, score it: (fit, sims, score).
+        ``judge(fit)`` False: the fit is not worth scoring (a restart in a worse basin): (fit, None,
+        a score with an infinite misfit)."""
         use = uses[cand.cause]
         if cand.cause == MECHANICS:
             cand = mechanics_candidate(plant)
         fr = fit_candidate(cand, plant, [recs[j] for j in use], [sig[j] for j in use],
                            [nfit[j] for j in use], points, max_nfev=nfev, start=start)
         diag.n_sim[cand.cause] = diag.n_sim.get(cand.cause, 0) + fr.n_sim
+        if judge is not None and not judge(fr):
+            return fr, None, sel.Score(misfit=float("inf"), aic=float("inf"), z=0.0,
+                                       n_params=len(cand.names), per_record=[])
         ys = [simulate_record(fr.plant, r) for r in recs]
         return fr, ys, sel.score(ym, ys, ynom, sig, nfit, len(cand.names))
 
@@ -323,13 +336,26 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
                 diag.plants["mechanics_base"] = oc.apply(plant, diag.mechanics_with["parameters"])
                 uses[MECHANICS] = use
                 cause, ranking, ties = sel.decide(nominal, scored, MECHANICS)
+    if MECHANICS in fits:
+        # the mechanics judged on the records they are fitted to (slow, at rest): mechanics that are
+        # off show there whatever else the fast records hold; if their fit removes most of the misfit
+        # there, calibrating comes first (an input cause cannot be judged on wrong mechanics)
+        own = [j for j in mech_use]
+        n0 = float(np.mean([nominal["per_record"][j] for j in own]))
+        m1 = float(np.mean([scored[MECHANICS]["per_record"][j] for j in own]))
+        diag.mechanics_own = {"nominal": n0, "fitted": m1,
+                              "records": [os.path.basename(recs[j].path or "") for j in own]}
+        sig_m = scored[MECHANICS]["z"] > sel.Z_SIGNIFICANT and scored[MECHANICS]["aic"] < nominal["aic"]
+        if (cause == "unexplained" and sig_m and n0 > sel.NONE_MISFIT
+                and m1 < (1.0 - sel.MECHANICS_GAIN) * n0):
+            cause, ties = MECHANICS, []
     if cause in fits and cause != MECHANICS:
         cand = get_cause(cause)
         best, others = (fits[cause], sims[cause], scored[cause]), []
         for f in _restart_starts(cand, best[0].parameters):   # each from the best fit so far
             start = dict(best[0].parameters)
             start.update(f)
-            new = fit_and_score(cand, max_nfev, start)
+            new = _restart(cand, start, best[0], max_nfev, fit_and_score)
             if new[2]["misfit"] < best[2]["misfit"]:          # a better optimum: take it
                 best, new = new, best
             others.append(new)
@@ -368,6 +394,22 @@ def diagnose(records: list, plant: Plant | None = None, max_nfev: int = 8,
     diag.evidence = _evidence(diag, nominal, scored, ranking, ties, fits, keys, records)
     diag.elapsed = time.perf_counter() - t0
     return diag
+
+
+def _restart(cand, start, best, max_nfev, fit_and_score):
+    """One restart of the chosen cause from ``start``: a probe of :data:`RESTART_PROBE_NFEV`
+    iterations first; a probe whose cost on the fit segments is still above :data:`RESTART_ABANDON`
+    times the best fit's is in a worse basin and is left there unscored (misfit inf: it cannot
+    explain the held-out data as well, which the ambiguity check needs to within 15 %); the others
+    continue from where the probe stopped with the remaining iterations. (fit, simulations, score)
+    as ``fit_and_score``."""
+    rest = max_nfev - RESTART_PROBE_NFEV
+    if rest <= 0:
+        return fit_and_score(cand, max_nfev, start)
+    probe = fit_and_score(cand, RESTART_PROBE_NFEV, start, judge=lambda fr: False)   # not scored
+    if probe[0].cost > RESTART_ABANDON * best.cost:     # abandoned in a worse basin (misfit inf)
+        return probe
+    return fit_and_score(cand, rest, probe[0].parameters)
 
 
 def _restart_starts(cand, p):
@@ -474,6 +516,9 @@ def _uses(which, rec):
     return True
 
 
+MECHANICS_HINT = 0.5
+"""An ``unexplained`` diagnosis says that the mechanics look off as well when their fit leaves less
+than this fraction of the misfit of the records it is fitted to (75 % removed names ``parameters``)."""
 LIGHT_DAMPING = 0.2
 """A fitted resonance with damping below this [-] is called lightly damped in the evidence."""
 
@@ -505,10 +550,19 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
     if cause == "unexplained":
         b = ranking[0]
         me = _model_error_text(diag)
-        return (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
-                f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
-                f"outside the catalogue" + (f" ({me}; if that is what its calibration leaves, give it as "
-                f"the tolerance)." if me else "."))
+        txt = (f"The rig's model leaves a held-out misfit of {m0:.3g} {fl} and no candidate "
+               f"in the catalogue removes it (best: {b} with {scored[b]['misfit']:.3g}); the cause is "
+               f"outside the catalogue" + (f" ({me}; calibrate the rig: the profile calibrate writes "
+               f"carries the model error its model leaves, and the diagnosis tolerates that)."
+                                           if me else "."))
+        own = diag.mechanics_own
+        if (own and MECHANICS in scored and own["fitted"] < MECHANICS_HINT * own["nominal"]
+                and own["nominal"] > sel.NONE_MISFIT):
+            txt += (f" The mechanics look off as well: a fit of the base parameters lowers the misfit of the "
+                    f"records it is fitted to ({', '.join(own['records'])}) from {own['nominal']:.3g} to "
+                    f"{own['fitted']:.3g}, but not enough to name them alone; run calibrate first, then "
+                    f"diagnose again.")
+        return txt
     s = scored[cause]
     if cause == MECHANICS:
         nom = base_parameters(diag.plants["nominal"].params, diag.plants["nominal"].config)
@@ -525,6 +579,9 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
         nxt = [c for c in ranking if c != cause]
         if nxt:
             txt += f" The best other candidate, {nxt[0].replace('_', ' ')}, reaches {scored[nxt[0]]['misfit']:.3g}."
+        left = _left_over(diag, s)
+        if left:
+            txt += left
         return txt
     head = ""
     if cause == "resonance" and diag.amplitude_errors:
@@ -557,6 +614,19 @@ def _evidence(diag, nominal, scored, ranking, ties, fits, keys, records):
                     f"held-out data as well (misfit {alt['misfit']:.3g})")
         txt += "; see next_experiment for the experiment that would."
     return txt
+
+
+def _left_over(diag, s) -> str:
+    """For ``parameters``: the records the mechanics fit leaves unexplained (something else may be
+    hidden too), as a sentence, or ''."""
+    per = s.get("per_record") or []
+    if not per or max(per) <= sel.EXPLAINED_MISFIT:
+        return ""
+    keys = [k for k in diag.fit_before if k not in diag.not_used]
+    worst = int(np.argmax(per))
+    name = os.path.basename(keys[worst]) if worst < len(keys) else f"record {worst + 1}"
+    return (f" The mechanics alone leave {name} at {per[worst]:.3g} {_floor_text(diag)}: something "
+            f"else may be hidden as well; it can only be judged on the calibrated mechanics.")
 
 
 def _ambiguous(restarts, best: dict, best_misfit: float):
