@@ -306,10 +306,21 @@ def check_rig(params: PlantParameters, early_exit: bool = True, rs=R_GRID, gamma
     return rec
 
 
-def facts_verdict(params: PlantParameters) -> dict:
-    """What ``facts --rig`` shows for Sect. III on ``params`` (the course's settings, ``check_all``)."""
-    fs = check_all(params, COURSE_TUNING, ids=SECT3)
-    return {"holds": [f.id for f in fs if f.holds], "fails": [f.id for f in fs if not f.holds]}
+def facts_verdict(params: PlantParameters, settings: dict | None = None) -> dict:
+    """What ``facts --rig`` shows for Sect. III on ``params``: ``check_all`` with the course's settings
+    (``course``) and, given a rig's found ``settings``, with the course's lists of r and gamma extended
+    by the found r and gamma (``extended``: what ``facts`` would show if its Tuning tried them too;
+    sigma_w stays the course's, ``facts`` has no setting for it)."""
+    def run(tuning):
+        fs = check_all(params, tuning, ids=SECT3)
+        return {"holds": [f.id for f in fs if f.holds], "fails": [f.id for f in fs if not f.holds]}
+    out = {"course": run(COURSE_TUNING)}
+    if settings is not None:
+        t = COURSE_TUNING
+        lq_r = t.lq_r + ((settings["r_base"],) if settings["r_base"] not in t.lq_r else ())
+        gam = t.lq_gammas + ((settings["lq_gamma"],) if settings["lq_gamma"] not in t.lq_gammas else ())
+        out["extended"] = run(t.with_(lq_r=lq_r, lq_gammas=gam)) | {"lq_r": list(lq_r), "lq_gammas": list(gam)}
+    return out
 
 
 # ----- the search -----
@@ -327,7 +338,7 @@ def search(seed: int = 0, rigs: int = 100, starts=None, spread: float = 1.3, c_a
     def run(name, p):
         rec = check_rig(p, early_exit)
         if rec["all"]:
-            rec["facts_with_course_settings"] = facts_verdict(p)
+            rec["facts"] = facts_verdict(p, rec["settings"])
         out.append({"name": name, "params": {n: getattr(p, n) for n in DRAWN}, **rec})
         if log:
             m = rec["mechanism"]
@@ -363,7 +374,12 @@ def summarize(records) -> dict:
         return [min(v), max(v)] if v else None
     ranges = {cid: {k: rng_of(k, cid) for k in ("omega_2", "kd_over_a1")} for cid in ("III.3", "III.5", "III.6")}
     both = [r["name"] for r in records if {"III.3", "III.5"} <= set(r["holds"])]
-    return {"rigs": n, "all_of_sect3": [r["name"] for r in records if r["all"]],
+    passes = [r for r in records if r["all"]]
+    settings = Counter(json.dumps(r["settings"], sort_keys=True) for r in passes)
+    return {"rigs": n, "all_of_sect3": [r["name"] for r in passes],
+            "pass_settings": dict(settings.most_common()),
+            "all_with_course_settings": [r["name"] for r in passes if not r["facts"]["course"]["fails"]],
+            "all_with_extended_lists": [r["name"] for r in passes if not r["facts"]["extended"]["fails"]],
             "fails": dict(fails), "first_fail": dict(first), "failing_sets": dict(sets.most_common()),
             "holding_ranges": ranges, "III.3_and_III.5": both}
 
@@ -426,13 +442,17 @@ def main(argv=None) -> int:
     print(f"first failed claim: {dict(sorted(s['first_fail'].items()))}")
     for cid, rg in s["holding_ranges"].items():
         print(f"{cid} holds on omega_2 {rg['omega_2']}, kd/a1 {rg['kd_over_a1']}")
+    print(f"all of Sect. III with the course's settings (facts --rig): "
+          f"{', '.join(s['all_with_course_settings']) or 'none'}; with r and gamma added to facts' lists: "
+          f"{', '.join(s['all_with_extended_lists']) or 'none'}")
     if a.out and s["all_of_sect3"]:
         from .search import write_profile
-        rec = next(r for r in res["rigs"] if r["all"])
+        passes = [r for r in res["rigs"] if r["all"]]
+        rec = max(passes, key=lambda r: (len(r["facts"]["course"]["holds"]), len(r["facts"]["extended"]["holds"])))
         p = course_parameters().with_(**rec["params"])
-        fv = rec["facts_with_course_settings"]
+        fv = rec["facts"]["course"]
         write_profile(a.out, p, f"Sect. III search: {rec['name']} (seed {a.seed})", notes=(
-            f"Found by python -m pendcon_course.facts.search_sect3 --seed {a.seed} "
+            f"Found by python -m pendcon_course.facts.search_sect3 "
             f"{' '.join(argv if argv is not None else sys.argv[1:])}\n"
             f"All of III.1-III.8 hold with the Sect. III settings {rec['settings']};\n"
             f"with the course's settings (facts --rig) {len(fv['holds'])} of 8 hold (failing: "
