@@ -46,7 +46,8 @@ def test_the_settings_reach_the_claims():
     ctx = Sect3Context(COURSE).use(COURSE_SETTINGS)
     mine = check(III["III.5"], ctx)
     theirs = check_all(COURSE, ids=("III.5",))[0]
-    assert mine.holds == theirs.holds and mine.numbers["peak_phi"] == pytest.approx(theirs.numbers["peak_phi"], rel=1e-12)
+    assert mine.holds == theirs.holds
+    assert mine.numbers["peak_phi"] == pytest.approx(theirs.numbers["peak_phi"], rel=1e-12)
     ctx.use(Sect3Settings(1e-3, 0.1, 1e-7))
     n6 = check(III["III.6"], ctx).numbers
     run = disturbance_response(h2(sigma_w=1e-7, r=1e-3, q_e=0.5, params=COURSE).K,

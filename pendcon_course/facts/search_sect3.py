@@ -68,8 +68,8 @@ from .registry import CLAIMS
 from .sect3 import SIGMA_W_LARGE, SIGMA_W_SMALL
 
 __all__ = ["SECT3", "BOUNDS", "DRAWN", "R_GRID", "GAMMA_GRID", "SIGMA_W_GRID", "Sect3Settings",
-           "COURSE_SETTINGS", "Sect3Context", "plausible", "draw_rig", "fig_3_1_holds", "check_rig",
-           "search", "summarize", "main"]
+           "COURSE_SETTINGS", "PAIR_ORDER", "Sect3Context", "plausible", "draw_rig", "fig_3_1_holds",
+           "check_rig", "facts_verdict", "search", "summarize", "main"]
 
 SECT3 = tuple(c.id for c in CLAIMS if c.id.startswith("III."))
 """The Sect. III claim ids, III.1 ... III.8."""
@@ -223,7 +223,7 @@ def _pair_row(ctx: Sect3Context, r, early_exit: bool, gammas, sigmas) -> dict:
     def note(cid, ok):
         (row["holds"] if ok else row["fails"]).append(cid)
         return ok
-    go = lambda: early_exit is False or not row["fails"]  # noqa: E731
+    go = lambda: not early_exit or not row["fails"]  # noqa: E731 - go on after a failure only without early exit
     ctx.use(Sect3Settings(r, gammas[0], sigmas[0]))
     note("III.4", _verdict(ctx, "III.4")[0])
     if go():
@@ -278,7 +278,8 @@ def check_rig(params: PlantParameters, early_exit: bool = True, rs=R_GRID, gamma
     """Sect. III on one rig with the settings retuned (module docstring). Returns (JSON-able):
     ``all`` (every claim holds with the ``settings`` found), ``holds`` / ``fails`` (ids checked;
     with ``early_exit`` the checking stops at the first failed claim, and ``first_fail`` names it),
-    the per-claim numbers of III.1-III.3, the pair search's rows, ``mechanism`` (omega_1, omega_2
+    the per-claim numbers of III.1-III.3, ``pair`` (one row per r tried, the ``best`` and the claims that
+    hold with ``some_r``), ``mechanism`` (omega_1, omega_2
     [rad/s], k d / a1 and k u_max / a1 [-]) and ``seconds``."""
     t0 = time.perf_counter()
     ctx = Sect3Context(params)
