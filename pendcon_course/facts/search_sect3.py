@@ -12,7 +12,7 @@ range of its own), and a draw is kept only inside :data:`BOUNDS` and :func:`plau
 those of a table-top pendubot built in a teaching lab: aluminium links of 0.1-0.4 m (D1 to D2) and up
 to about 0.6 m in total, link masses 0.05-1.5 kg (a rod and a T-piece with a bearing and an encoder),
 inertias no smaller than about a thin rod's, and a small direct-drive DC motor of 0.05-0.5 N m/A
-behind the course's 0.5 A/V current amplifier (the +-10 V limit is 0.25-2.5 A, 0.125-1.25 N m). The 6 V
+behind the course's 0.5 A/V current amplifier (the +-10 V limit is 5 A: 0.25-2.5 N m). The 6 V
 disturbance, the +-10 V limit, the PWM lag and the IdHFDyn stay the paper's. ``omega2`` keeps only
 rigs whose upper-mode frequency omega_2 lies in a band (e.g. the 7-9.3 rad/s of the earlier passes).
 
