@@ -80,6 +80,11 @@ def test_command_line_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert main(["--start", str(tmp_path / "missing.toml"), "--rigs", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "missing.toml" in err and len(err.splitlines()) == 1
+    big = tmp_path / "big.toml"
+    big.write_text('pendcon-rig = 1\nname = "big"\ninput = "voltage"\n[parameters]\nL = 0.6\n')
+    assert main(["--start", str(big), "--rigs", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "outside the search's lab ranges: L = 0.6 (lab range 0.1..0.4)" in err and len(err.splitlines()) == 1
     with pytest.raises(SystemExit) as exc:
         main(["--omega2", "9,7"])
     assert exc.value.code == 2

@@ -346,6 +346,12 @@ def search(seed: int = 0, rigs: int = 100, starts=None, spread: float = 1.3, c_a
             log(f"{name}: {'ALL of Sect. III' if rec['all'] else 'fails ' + ','.join(rec['fails'])} "
                 f"(omega_2 {m['omega_2']:.2f} rad/s, kd/a1 {m['kd_over_a1']:.2f}, {rec['seconds']:.1f} s)")
 
+    if rigs:
+        for name, p in starts.items():
+            out_of = [f"{n} = {getattr(p, n):g} (lab range {BOUNDS[n][0]:g}..{BOUNDS[n][1]:g})" for n in DRAWN
+                      if not BOUNDS[n][0] <= getattr(p, n) <= BOUNDS[n][1]]
+            if out_of:
+                raise RuntimeError(f"start rig {name!r} lies outside the search's lab ranges: {'; '.join(out_of)}")
     for name, p in starts.items():
         run(name, p)
     stopped = None
@@ -413,7 +419,8 @@ def main(argv=None) -> int:
     ap.add_argument("--full", action="store_true",
                     help="check every claim on every rig (no early exit): slower, but the failing sets are complete")
     ap.add_argument("--json", help="write the whole search record (strict JSON) here")
-    ap.add_argument("--out", help="write the first rig with all of Sect. III as a rig profile (TOML) here")
+    ap.add_argument("--out", help="write a rig with all of Sect. III as a rig profile (TOML) here: of those "
+                                  "found, the one with the most claims holding under facts' own settings")
     a = ap.parse_args(argv)
     if a.spread <= 1.0 or a.rigs < 0:
         ap.error("--spread must be > 1 and --rigs >= 0")
