@@ -14,7 +14,8 @@ to about 0.6 m in total, link masses 0.05-1.5 kg (a rod and a T-piece with a bea
 inertias no smaller than about a thin rod's, and a small direct-drive DC motor of 0.05-0.5 N m/A
 behind the course's 0.5 A/V current amplifier (the +-10 V limit is 5 A: 0.25-2.5 N m). The 6 V
 disturbance, the +-10 V limit, the PWM lag and the IdHFDyn stay the paper's. ``omega2`` keeps only
-rigs whose upper-mode frequency omega_2 lies in a band (e.g. the 7-9.3 rad/s of the earlier passes).
+rigs whose upper-mode frequency omega_2 lies in a band (e.g. the 7-9.3 rad/s of the earlier passes). A start
+rig outside the ranges is refused (the draws around it would be too).
 
 What is retuned per rig (:class:`Sect3Settings`): the Sect. III settings a designer may choose, within
 what the paper's words allow. The "large" r of the LQ and its H2 (:data:`R_GRID`, in course-motor terms,
