@@ -17,7 +17,7 @@ from pendcon_course.designs.lq import lq
 from pendcon_course.designs.motor_strength import torque_equivalent_r
 from pendcon_course.evaluation import disturbance_response, evaluation_plants
 from pendcon_course.facts import CLAIMS, COURSE_TUNING, check, check_all
-from pendcon_course.facts.search_sect3 import SECT3, Sect3Context, Sect3Settings
+from pendcon_course.facts.search_sect3 import DRAWN, SECT3, Sect3Context, Sect3Settings, draw_rig
 from pendcon_course.parameters import COURSE, G
 
 PATH = os.path.join(os.path.dirname(rigs.__file__), "paper_sect3.toml")
@@ -60,6 +60,13 @@ def test_profile_is_the_drawn_rig(params):
     assert params.k * params.d_step / params.a1 == pytest.approx(
         0.12448 * 0.5 * 6 / ((0.53371 * 0.083689 + 0.12262 * 0.25212) * G), rel=1e-12)
     assert params.k * params.d_step / params.a1 == pytest.approx(0.5037, abs=1e-4)
+
+
+def test_the_seed_reproduces_the_rig(params):
+    """The profile is draw 3 of ``search_sect3 --seed 1 --bundled course``: the same four draws again."""
+    rng = np.random.default_rng(1)
+    drawn = [draw_rig(rng, COURSE) for _ in range(4)][3]
+    assert all(getattr(drawn, n) == getattr(params, n) for n in DRAWN)
 
 
 @pytest.mark.slow
