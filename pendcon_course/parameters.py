@@ -85,10 +85,16 @@ class PlantParameters:
                                          "measured = true + offset")
     # --- horizontal bar and spring (paper Sect. II and V) ---
     L0: float = _p(0.15, "m", "chosen: half length of the horizontal bar (2 L0 = 0.30 m)")
-    m0: float = _p(0.050, "kg", "chosen: each of the two masses on the bar")
+    m0: float = _p(0.110, "kg", "chosen by the Sect. V search (oscillatory/spring_search.py, docs/designs.md): "
+                                "each of the two masses on the bar; heavy enough that the spring released "
+                                "from z_max moves phi by more than 0.2 x pole placement's friction cycle "
+                                "(the paper: pole placement misses criterion 3)")
     J_bar: float = _p(0.00030, "kg m^2", "chosen: the bar itself (40 g, 0.30 m) about D1; added to J1S")
-    c: float = _p(8.0, "N/m", "chosen: spring constant; sqrt(c/m0) = 12.6 rad/s (2 Hz)")
-    z_max: float = _p(0.025, "m", "chosen: end stops of the spring deflection")
+    c: float = _p(33.0, "N/m", "chosen by the Sect. V search: spring constant; sqrt(c/m0) = 17.3 rad/s "
+                               "(2.8 Hz), inside the H2 loop's band (its spring mode grows, Fig. 5.2) and "
+                               "above pole placement's (<= 6 rad/s)")
+    z_max: float = _p(0.050, "m", "chosen by the Sect. V search: end stops of the spring deflection "
+                                  "(+-5 cm: the 'maximum amplitude' of criterion 3)")
     # --- the paper's identified high-frequency dynamics, eq. (2.3) ---
     omega_I: float = _p(2600.0, "rad/s", "paper eq. (2.3): IdHFDyn resonance")
     k_I: float = _p(190.0, "-", "paper eq. (2.3): IdHFDyn high-frequency gain is 1 + k_I")

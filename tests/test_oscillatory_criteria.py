@@ -24,11 +24,12 @@ def test_lockin_recovers_amplitude_and_frequency_of_a_sinusoid():
 
 @pytest.mark.parametrize("name", ["pole_placement_bar", "h2_bar", "hinf_notch"])
 def test_spring_mode_linear_vs_nonlinear_decay(Ks, name):
-    """The decay rate of the spring oscillation in a nonlinear run (friction off, 10 mm deflection,
-    limits on) equals Re of the linear spring pole; frequency and phi/z mode shape agree too."""
+    """The decay rate of the spring oscillation in a nonlinear run (friction off, 2 mm deflection,
+    limits on; small enough that H2's growing mode stays in the linear range for 8 s) equals Re of
+    the linear spring pole; frequency and phi/z mode shape agree too."""
     K = Ks[name]
     m = spring_mode(K)
-    run = deflection_run(K, z0=0.01, friction=False, t_final=8.0)
+    run = deflection_run(K, z0=0.002, friction=False, t_final=8.0)
     assert not run.aborted
     sigma = decay_rate(run.t, run.z, m.frequency, window=1.0)
     assert sigma == pytest.approx(m.decay, abs=0.03)
@@ -50,27 +51,37 @@ def test_mode_shape_closed_form():
     assert mode_shape_ratio(s) == pytest.approx(abs(w0 ** 2 + s ** 2) / (NOMINAL.L0 * abs(s) ** 2))
 
 
-def test_h2_grows_past_the_end_stop_and_falls(Ks):
+def test_h2_falls_from_the_end_stop_and_grows_from_a_hand_deflection(Ks):
     c = criteria(Ks["h2_bar"], t_final=14.0)
-    assert c["falls"] and c["exceeds_end_stop"]
-    assert c["criterion_2"] is False and c["criterion_3"] == "not fulfilled"
-    assert 5.0 < c["fell_at"] < 14.0
+    assert c["falls"] and c["criterion_2"] is False and c["criterion_3"] == "not fulfilled"
+    # released from 2 cm (Fig. 5.2) the oscillation grows past the end stop until the pendulum falls,
+    # 11 s after the deflection in the paper
+    from pendcon_course.oscillatory.figures import FIG_5_2_DEFLECTION
+    run = deflection_run(Ks["h2_bar"], z0=FIG_5_2_DEFLECTION, t_final=14.0)
+    assert run.aborted and 5.0 < run.t[-1] < 14.0
+    assert np.max(np.abs(run.z)) > NOMINAL.z_max
 
 
-def test_notch_and_pole_placement_meet_criterion_3_notch_smaller_by_mode_shape(Ks):
+def test_pole_placement_misses_criterion_3_the_notch_meets_it(Ks):
+    """The paper: pole placement fulfils 1 and 2, not 3; the notch design rejects the spring almost
+    completely. Pole placement's slow loop (poles below 6 rad/s) leaves the pendulum free at the
+    spring's 17 rad/s, so the spring's torque turns phi by about z_max m0 L0 / J1 (the pendulum's
+    share of the two-mass oscillation when the controller does not react; closed form, within 15 %:
+    the upper link and the loop's residual gain are left out of it)."""
     cn, cp = criteria(Ks["hinf_notch"]), criteria(Ks["pole_placement_bar"])
-    assert cn["criterion_2"] and cp["criterion_2"]
-    assert cn["criterion_3"] == "fulfilled"
+    assert cp["criterion_1"] and cp["criterion_2"] and cp["criterion_3"] == "partially"
+    assert cn["criterion_2"] and cn["criterion_3"] == "fulfilled"
+    free = NOMINAL.z_max * NOMINAL.m0 * NOMINAL.L0 / NOMINAL.J1("bar")
+    assert cp["phi_spring_amplitude"] == pytest.approx(free, rel=0.15)
+    assert cn["phi_spring_amplitude"] < 0.5 * cp["phi_spring_amplitude"]
     assert cn["phi_spring_amplitude_linear"] < cp["phi_spring_amplitude_linear"]
-    assert cp["criterion_1"] and cp["pole_shift"] < 0.1
     for c in (cn, cp):
         assert not c["falls"] and c["z_peak"] <= NOMINAL.z_max * 1.001
-        assert c["friction_amplitude"] > c["phi_spring_amplitude"]
 
 
 def test_clear_errors(Ks):
     with pytest.raises(ValueError, match="within the end stops"):
-        deflection_run(Ks["hinf_notch"], z0=0.05)
+        deflection_run(Ks["hinf_notch"], z0=2 * NOMINAL.z_max)
     with pytest.raises(ValueError, match="fewer than 16 samples"):
         oscillation_amplitude(np.arange(10) * 1e-3, np.zeros(10), 12.0)
     with pytest.raises(ValueError, match="K must"):

@@ -61,9 +61,10 @@ def test_unstable_or_mimo_W_d_is_refused():
 
 
 def test_spring_frequency_and_coupling_coefficients():
-    assert spring_frequency() == pytest.approx(np.sqrt(8.0 / 0.05))
+    # the course's attachment (parameters.py): c = 33 N/m, m0 = 0.11 kg, L0 = 0.15 m
+    assert spring_frequency() == pytest.approx(np.sqrt(33.0 / 0.11))
     c = coupling_equations()
-    assert c["m0_L0"] == pytest.approx(0.05 * 0.15)
+    assert c["m0_L0"] == pytest.approx(0.11 * 0.15)
     assert c["torque_per_z"] == pytest.approx(c["m0_L0"] * c["omega_spring"] ** 2)
 
 

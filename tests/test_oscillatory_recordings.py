@@ -10,7 +10,9 @@ import pytest
 matplotlib.use("Agg")
 
 from pendcon_course.dataio import load  # noqa: E402
+from pendcon_course.oscillatory import h2_bar, oscillation_amplitude, spring_mode  # noqa: E402
 from pendcon_course.oscillatory.recordings import RECORDINGS, generate  # noqa: E402
+from pendcon_course.parameters import NOMINAL  # noqa: E402
 
 
 @pytest.mark.parametrize("name", list(RECORDINGS))
@@ -38,16 +40,19 @@ def test_spring_log_is_a_small_valid_closed_loop_record(name):
     assert rec.experiment == "closed_loop" and rec.equilibrium == "up-up"
     assert "NOT a real rig" in rec.meta["description"]
     assert rec.sample_time == 1e-3
-    assert float(rec.meta["z0"]) == 0.025
+    z0 = RECORDINGS[name][3]
+    assert float(rec.meta["z0"]) == pytest.approx(NOMINAL.z_max if z0 is None else z0)
 
 
 def test_logs_show_the_papers_outcomes():
     h2 = load("data/closed_loop_spring_h2.csv")
     notch = load("data/closed_loop_spring_hinf_notch.csv")
     assert "fell_at" in h2.meta and "fell_at" not in notch.meta
-    # H2: the phi oscillation grows (last second before the fall vs the first seconds)
-    e = np.abs(h2.phi - np.pi)
-    assert np.max(e[(h2.t > h2.t[-1] - 2.5) & (h2.t < h2.t[-1] - 1.0)]) > 3 * np.max(e[h2.t < 3])
+    # H2: phi's oscillation at the spring frequency grows second by second until the fall
+    w = spring_mode(h2_bar().K).frequency
+    amps = [oscillation_amplitude(h2.t, h2.phi, w, (a, a + 1.0))[0] for a in np.arange(1.0, h2.t[-1] - 1.0, 1.0)]
+    assert len(amps) >= 4 and np.all(np.diff(amps) > 0)
+    assert amps[-1] > 1.8 * amps[0]
     assert np.max(np.abs(notch.phi - np.pi)) < 0.15
 
 

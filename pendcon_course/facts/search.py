@@ -88,11 +88,16 @@ def draw_sect4(rng, base: Tuning) -> Tuning:
 
 
 def draw_sect5(rng, base: Tuning, params: PlantParameters) -> Tuning:
-    """Random Sect. V settings: ``hinf_bar`` k2 1e3..3e4 V/rad, w_N 2..100 rad/s; the notch design's
-    W2 likewise, its W_d with w_s 0.9..1.1 x sqrt(c/m0), d_N 0.1..0.5, w_d 50..1000 V."""
-    bar = base.bar.with_(k2=_logu(rng, 1e3, 3e4), w_N=_logu(rng, 2, 100))
-    nw = base.notch_weights.with_(k2=_logu(rng, 1e3, 3e4), w_N=_logu(rng, 2, 100))
-    ws = math.sqrt(params.c / params.m0) * rng.uniform(0.9, 1.1)
+    """Random Sect. V settings, each weight set complete (Sect. IV's are not touched): ``hinf_bar``
+    k1 200..1000, k2 1e3..3e4 V/rad, w_N 2..50 rad/s (the W2 corner that keeps |T_i| small near the
+    spring, as the paper asks), W_d 10..60 V; the notch design's k1, k2, w_N likewise, its W_d with
+    w_s 0.95..1.05 x sqrt(c/m0), d_N 0.1..0.5 (the paper: 0.3), w_d 50..1000 V (all log-uniform but
+    w_s and d_N)."""
+    def weights(w):
+        return w.with_(k1=round(_logu(rng, 200, 1000), 1), k2=round(_logu(rng, 1e3, 3e4), 0),
+                       w_N=round(_logu(rng, 2, 50), 3), W_d=round(_logu(rng, 10, 60), 2))
+    bar, nw = weights(base.bar), weights(base.notch_weights)
+    ws = math.sqrt(params.c / params.m0) * rng.uniform(0.95, 1.05)
     notch = (("w_s", round(ws, 4)), ("d_N", round(rng.uniform(0.1, 0.5), 3)), ("w_d", round(_logu(rng, 50, 1000), 1)))
     return base.with_(bar=bar, notch_weights=nw, notch=notch)
 

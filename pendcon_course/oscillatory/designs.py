@@ -5,13 +5,17 @@
 * ``h2_bar``: :func:`pendcon_course.designs.h2` with ``config="bar"`` at its defaults;
 * ``hinf_bar``: the Sect. IV H-infinity mixed sensitivity (:func:`pendcon_course.robust.design.hinf_design`,
   Fig. 4.1, constant W_d) on the extended bar plant (mechanics, PWM lag, identified H(s)), with
-  :data:`BAR_WEIGHTS`. The Sect. IV weights (k2 = 12000, w_N = 10 rad/s) give the spring poles a
-  *negative* damping on this plant (about -0.04); the paper's remedy, "W_2 chosen such that |T_i| is
-  not too large in a vicinity of the eigenfrequency of the spring", is a smaller k2 and a lower corner
-  w_N (k2 = 3000, w_N = 3 rad/s): the control is penalised harder below and around 12.6 rad/s;
-* ``hinf_notch``: the same weights with the constant W_d replaced by the notch-like
+  :data:`BAR_WEIGHTS`, a complete weight set of Sect. V's own (the Sect. IV defaults may change
+  without changing Sect. V). Its W2 corner w_N = 2.5 rad/s penalises the control from far below the
+  spring's 17.3 rad/s on: the paper's "W_2 chosen such that |T_i| is not too large in a vicinity of
+  the eigenfrequency of the spring";
+* ``hinf_notch``: W1, W2 of :data:`NOTCH_WEIGHTS` with the constant W_d replaced by the notch-like
   W_d(s) = w_d (s^2 + 2 w_s s + w_s^2)/(s^2 + 2 d_N w_s s + w_s^2) of Sect. V
   (:mod:`pendcon_course.oscillatory.notch`), defaults :data:`NOTCH_DEFAULTS`.
+
+The weights were found by the seeded search :mod:`pendcon_course.oscillatory.spring_search` together
+with the spring attachment in :mod:`pendcon_course.parameters` (``docs/designs.md`` gives the command,
+the seed and what holds).
 
 Every function returns a :class:`pendcon_course.controller.Design` (u = K y, y = (delta, phi - pi)
 [rad], u [V], continuous time) whose ``settings`` say ``config = "bar"``.
@@ -27,20 +31,22 @@ from ..designs import h2, pole_placement
 from ..parameters import NOMINAL, PlantParameters
 from ..robust.design import hinf_design
 from ..robust.hinf import hinf_synthesis
-from ..robust.weights import DEFAULT_WEIGHTS, HinfWeights
+from ..robust.weights import HinfWeights
 from .notch import check_notch, notch_generalized_plant, notch_weight
 from .plants import bar_plant
 
 __all__ = ["pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch", "sect5_designs", "BAR_WEIGHTS",
            "NOTCH_WEIGHTS", "NOTCH_DEFAULTS", "bar_design_plant", "SECT5_NAMES"]
 
-BAR_WEIGHTS = DEFAULT_WEIGHTS.with_(k2=3000.0, w_N=3.0)
-"""Weights of ``hinf_bar``: the Sect. IV w1 and W_d, W2 with k2 = 3000 V/rad and w_N = 3 rad/s."""
-NOTCH_WEIGHTS = BAR_WEIGHTS
-"""W1 and W2 of ``hinf_notch`` (its W_d is the notch; ``W_d`` here is unused)."""
-NOTCH_DEFAULTS = {"w_s": 12.6, "d_N": 0.3, "w_d": 400.0}
-"""Notch weight of ``hinf_notch``: w_s [rad/s] (sqrt(c/m0) = 12.65, the closed-loop spring mode sits
-at 12.3-12.7), the paper's d_N = 0.3 [-], w_d [V] (peak |W_d(j w_s)| = w_d / d_N)."""
+BAR_WEIGHTS = HinfWeights(k1=927.1, w_N1=1e-5, w_N2=100.0, w_Z1=0.3, k2=2273.0, w_N=2.522, W_d=23.66)
+"""Weights of ``hinf_bar`` (see :class:`~pendcon_course.robust.weights.HinfWeights`): k1 [-], w_N1, w_N2,
+w_Z1, w_N [rad/s], k2 [V/rad], W_d [V]; from the Sect. V search (seed 4, docs/designs.md)."""
+NOTCH_WEIGHTS = HinfWeights(k1=877.3, w_N1=1e-5, w_N2=100.0, w_Z1=0.3, k2=1015.0, w_N=43.172, W_d=29.79)
+"""W1 and W2 of ``hinf_notch`` (its W_d is the notch; ``W_d`` here is unused); from the same search."""
+NOTCH_DEFAULTS = {"w_s": 16.9015, "d_N": 0.166, "w_d": 185.2}
+"""Notch weight of ``hinf_notch``: w_s [rad/s] (0.976 sqrt(c/m0) = 0.976 x 17.32; the paper: "close to
+the eigenfrequency of the spring-mass system"), d_N [-] (the paper's example 0.3; "relatively small"),
+w_d [V] (peak |W_d(j w_s)| = w_d / d_N = 1116 V); from the same search."""
 SECT5_NAMES = ("pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch")
 """CONTRACT names of the Sect. V controllers, in the paper's order."""
 

@@ -71,10 +71,21 @@ def fig_5_1(designs: dict, path: str | None = None, fig=None):
     return fig
 
 
-def deflection_figure(K, title: str, t_final: float = 14.0, path: str | None = None, fig=None, run=None):
-    """phi - pi, z and u of the deflection run (spring at z_max at t = 0) of controller K."""
+FIG_5_2_DEFLECTION = 0.02
+"""Deflection [m] from which the spring is released in Fig. 5.2 (H2). The paper says only "deflected
+manually"; from the end stop z_max = 0.05 m the spring's torque (L0 c z_max = 0.25 N m) drives the
+H2 loop into the voltage limit and the pendulum falls within about 1.2 s, before any growth is
+visible; from 2 cm the oscillation grows (negative damping) until it falls after about 9 s, the
+paper's picture (it falls 11 s after the deflection). Fig. 5.3 is released from z_max, as the paper's."""
+
+
+def deflection_figure(K, title: str, t_final: float = 14.0, path: str | None = None, fig=None, run=None,
+                      z0: float | None = None):
+    """phi - pi, z and u of the deflection run of controller K (spring released from ``z0`` [m] at
+    t = 0, default z_max)."""
     import matplotlib.pyplot as plt
-    run = deflection_run(K, t_final=t_final) if run is None else run
+    run = deflection_run(K, z0=z0, t_final=t_final) if run is None else run
+    z_rel = float(run.z[0])
     fig = fig or plt.figure(figsize=(8, 5))
     axs = fig.subplots(3, 1, sharex=True)
     axs[0].plot(run.t, run.phi - np.pi, lw=0.8)
@@ -88,7 +99,8 @@ def deflection_figure(K, title: str, t_final: float = 14.0, path: str | None = N
                     "spring would hit them", transform=axs[1].transAxes, va="top", fontsize=7)
     axs[2].plot(run.t, np.clip(run.u, -15, 15), lw=0.6, color="C2")
     axs[2].set_ylabel("u [V]")
-    axs[2].set_xlabel("t [s] (spring released from z_max at t = 0)")
+    axs[2].set_xlabel(f"t [s] (spring released from z = {1e3 * z_rel:.0f} mm at t = 0; "
+                      f"end stops +-{1e3 * NOMINAL.z_max:.0f} mm)")
     m = spring_mode(K)
     state = f"fell at {run.t[-1]:.1f} s" if run.aborted else "stays up"
     axs[0].set_title(f"{title}: spring pole damping {m.damping:+.3f}, {state}")
@@ -101,8 +113,8 @@ def deflection_figure(K, title: str, t_final: float = 14.0, path: str | None = N
 
 
 def fig_5_2(K_h2, path: str | None = None, fig=None):
-    """Fig. 5.2: the unstable case, the H2 controller."""
-    return deflection_figure(K_h2, "H2 on the spring plant", path=path, fig=fig)
+    """Fig. 5.2: the unstable case, the H2 controller, released from :data:`FIG_5_2_DEFLECTION`."""
+    return deflection_figure(K_h2, "H2 on the spring plant", path=path, fig=fig, z0=FIG_5_2_DEFLECTION)
 
 
 def fig_5_3(K_notch, path: str | None = None, fig=None):
