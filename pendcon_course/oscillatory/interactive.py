@@ -32,7 +32,7 @@ __all__ = ["NotchExplorer", "SLIDERS", "linear_deflection", "FIG_DPI"]
 FIG_DPI = DPI
 """Resolution of the explorer's figure: the course style's (:mod:`pendcon_course.figstyle`)."""
 SLIDERS = {
-    "w_s": SliderSpec(r"$\omega_s$", "rad/s", 8.0, 18.0, 0.1,
+    "w_s": SliderSpec(r"$\omega_s$", "rad/s", 10.0, 25.0, 0.1,
                       "centre of the notch in W_d: where the spring is weighted heavily"),
     "d_N": SliderSpec(r"$d_N$", "-", 0.05, 0.9, 0.05,
                       "damping of the notch: small is a narrow, deep notch"),
