@@ -6,7 +6,7 @@ from pendcon_course import parameters
 from pendcon_course.facts.context import COURSE_TUNING
 from pendcon_course.facts.registry import Fact
 from pendcon_course.facts.search import draw_sect5
-from pendcon_course.oscillatory.spring_search import (SPRING_RANGES, bar_inertia, draw_spring, main, search,
+from pendcon_course.oscillatory.spring_search import (SPRING_RANGES, bar_inertia, draw_spring, main, refine_bar, search,
                                                       shortfall)
 from pendcon_course.robust.weights import DEFAULT_WEIGHTS
 
@@ -62,3 +62,15 @@ def test_bad_spring_argument_is_one_line_and_exit_2(arg, msg, capsys):
     assert main(["--springs", "0", "--spring", arg]) == 2
     err = capsys.readouterr().err
     assert msg in err and err.count("\n") == 1
+
+
+def test_refine_bar_only_keeps_steps_that_lower_the_shift():
+    from pendcon_course.oscillatory.criteria import pendulum_pole_shift
+    from pendcon_course.oscillatory.designs import BAR_WEIGHTS, hinf_bar
+    from pendcon_course.robust.weights import HinfWeights
+    r = refine_bar(seed=11, steps=4)
+    start = pendulum_pole_shift(hinf_bar(BAR_WEIGHTS).K)
+    assert r["shift"] <= start
+    again = pendulum_pole_shift(hinf_bar(HinfWeights(**r["weights"])).K)
+    assert again == pytest.approx(r["shift"], rel=1e-9)
+    assert r["holds"] is False and r["steps"] == 4

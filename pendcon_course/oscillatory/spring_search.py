@@ -36,7 +36,7 @@ import numpy as np
 
 from ..parameters import PlantParameters
 
-__all__ = ["SPRING_RANGES", "draw_spring", "bar_inertia", "shortfall", "search", "main"]
+__all__ = ["SPRING_RANGES", "draw_spring", "bar_inertia", "shortfall", "search", "refine_bar", "main"]
 
 SPRING_RANGES = {
     "c": (3.0, 60.0, "N/m: soft extension springs of a lab kit; with m0 below, sqrt(c/m0) spans about "
@@ -181,6 +181,60 @@ def search(seed: int = 1, springs: int = 40, top: int = 4, tunings: int = 12, ba
             "stage2": [rec(r) for r in stage2], "best": rec(stage2[0])}
 
 
+REFINED = ("k1", "k2", "w_N", "W_d", "w_N2", "w_Z1")
+"""The ``hinf_bar`` weights that :func:`refine_bar` moves (w_N1, the integrator-like pole, is kept)."""
+
+
+def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11, steps: int = 400,
+               step: float = 0.5, log=None) -> dict:
+    """A seeded local search on ``hinf_bar``'s weights for criterion 1 (V.3), after :func:`search`.
+
+    From ``start`` (default :data:`~pendcon_course.oscillatory.designs.BAR_WEIGHTS`), each step multiplies
+    every weight of :data:`REFINED` by exp(N(0, ``step``)) (``numpy.random.default_rng(seed)``) and keeps
+    the new set when the design exists, its spring damping meets criterion 2 and its largest pendulum-pole
+    shift (:func:`~pendcon_course.oscillatory.criteria.pendulum_pole_shift`, linear: fast) is smaller.
+    Whenever a kept set has a shift within criterion 1, V.3 is checked in full (nonlinear runs); the
+    search stops at the first set on which V.3 holds. Returns ``{"weights", "shift", "steps", "holds",
+    "facts"}`` (the last kept set when none holds)."""
+    from .. import parameters as prm
+    from ..facts import check_all
+    from ..facts.context import COURSE_TUNING
+    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, pendulum_pole_shift, spring_mode
+    from .designs import BAR_WEIGHTS, hinf_bar
+
+    p = prm.COURSE if params is None else params
+    rng = np.random.default_rng(seed)
+
+    def score(w):
+        try:
+            K = hinf_bar(w, params=p).K
+            return pendulum_pole_shift(K, p), spring_mode(K, p).damping
+        except (ValueError, ArithmeticError, RuntimeError):
+            return math.inf, -1.0
+
+    best = BAR_WEIGHTS if start is None else start
+    shift, damping = score(best)
+    facts = None
+    for i in range(steps):
+        cand = best.with_(**{k: float(f"{getattr(best, k) * math.exp(rng.normal(0.0, step)):.5g}")
+                             for k in REFINED})
+        s, d = score(cand)
+        if not (0 < d <= SMALL_DAMPING and s < shift):
+            continue
+        best, shift = cand, s
+        if log:
+            log(f"refine step {i}: shift {s:.3f}, spring damping {d:.4f}, {best}")
+        if s <= MODERATE_SHIFT:
+            facts = check_all(p, COURSE_TUNING.with_(bar=best), ids=("V.3",))
+            if log:
+                log(f"    V.3 {facts[0].holds}: {_brief(facts)['V.3']}")
+            if facts[0].holds:
+                return {"weights": best.as_dict(), "shift": shift, "steps": i + 1, "holds": True,
+                        "facts": _brief(facts)}
+    return {"weights": best.as_dict(), "shift": shift, "steps": steps, "holds": False,
+            "facts": _brief(facts) if facts else None}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pendcon_course.oscillatory.spring_search",
                                  description=__doc__.split("\n\n")[0])
@@ -190,8 +244,15 @@ def main(argv=None) -> int:
     ap.add_argument("--tunings", type=int, default=12, help="weight draws per attachment in stage 2")
     ap.add_argument("--spring", action="append", default=[], metavar="c=..,m0=..,L0=..,z_max=..",
                     help="an attachment of your own to score too (repeatable; fields as parameters.py)")
+    ap.add_argument("--refine-bar", action="store_true",
+                    help="instead: refine hinf_bar's weights for criterion 1 on the course rig (refine_bar)")
+    ap.add_argument("--steps", type=int, default=400, help="steps of --refine-bar")
     ap.add_argument("--json", help="write the search record (strict JSON) here")
     a = ap.parse_args(argv)
+    if a.refine_bar:
+        r = refine_bar(seed=a.seed, steps=a.steps, log=lambda s: print(s, file=sys.stderr, flush=True))
+        print(json.dumps(r))
+        return 0
     given = []
     for text in a.spring:
         try:
