@@ -19,7 +19,7 @@ from pendcon_course.report import strict_json
 COURSE = {"II.1": True, "II.2": False, "II.3": True, "III.1": True, "III.2": True, "III.3": True,
           "III.4": True, "III.5": False, "III.6": True, "III.7": True, "III.8": True, "IV.1": True,
           "IV.2": False, "IV.3": True, "IV.4": False, "IV.5": True, "IV.6": False, "IV.7": True,
-          "V.1": True, "V.2": True, "V.3": False, "V.4": False, "V.5": True}
+          "V.1": True, "V.2": True, "V.3": True, "V.4": False, "V.5": True}
 """What holds on the course's rig at its documented defaults (README's departures table)."""
 STRONG = dict(COURSE, **{"III.3": False, "III.5": True})
 """The strong-motor variant: the LQ falls under 6 V (III.5), Fig. 3.1 is lost (III.3)."""

@@ -68,9 +68,21 @@ def test_refine_bar_only_keeps_steps_that_lower_the_shift():
     from pendcon_course.oscillatory.criteria import pendulum_pole_shift
     from pendcon_course.oscillatory.designs import BAR_WEIGHTS, hinf_bar
     from pendcon_course.robust.weights import HinfWeights
-    r = refine_bar(seed=11, steps=4)
-    start = pendulum_pole_shift(hinf_bar(BAR_WEIGHTS).K)
+    seed4 = BAR_WEIGHTS.with_(k1=927.1, w_N2=100.0, w_Z1=0.3, k2=2273.0, w_N=2.522, W_d=23.66)  # stage 2's
+    r = refine_bar(start=seed4, seed=11, steps=4)
+    start = pendulum_pole_shift(hinf_bar(seed4).K)
     assert r["shift"] <= start
     again = pendulum_pole_shift(hinf_bar(HinfWeights(**r["weights"])).K)
     assert again == pytest.approx(r["shift"], rel=1e-9)
-    assert r["holds"] is False and r["steps"] == 4
+    assert r["holds"] is False and r["steps"] == 4 and start > 1.0
+
+
+def test_refine_bar_with_a_friction_bound_rejects_weak_controllers():
+    """--max-friction: a step whose controller lets the pendulum fall from the 0.02 rad kick (nan) or
+    leaves a larger limit cycle is not kept, whatever its shift."""
+    from pendcon_course.oscillatory.criteria import friction_amplitude
+    from pendcon_course.oscillatory.designs import BAR_WEIGHTS, hinf_bar
+    from pendcon_course.robust.weights import HinfWeights
+    r = refine_bar(seed=11, steps=3, max_friction=1e-6)       # no controller has so small a cycle
+    assert HinfWeights(**r["weights"]) == BAR_WEIGHTS
+    assert friction_amplitude(hinf_bar(BAR_WEIGHTS).K) > 1e-6

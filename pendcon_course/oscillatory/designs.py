@@ -6,9 +6,10 @@
 * ``hinf_bar``: the Sect. IV H-infinity mixed sensitivity (:func:`pendcon_course.robust.design.hinf_design`,
   Fig. 4.1, constant W_d) on the extended bar plant (mechanics, PWM lag, identified H(s)), with
   :data:`BAR_WEIGHTS`, a complete weight set of Sect. V's own (the Sect. IV defaults may change
-  without changing Sect. V). Its W2 corner w_N = 2.5 rad/s penalises the control from far below the
+  without changing Sect. V). Its W2 corner w_N = 0.16 rad/s penalises the control from far below the
   spring's 17.3 rad/s on: the paper's "W_2 chosen such that |T_i| is not too large in a vicinity of
-  the eigenfrequency of the spring";
+  the eigenfrequency of the spring"; its W1 (k1 = 36, w_Z1 = 48.8, w_N2 = 4466 rad/s) asks for a
+  small S_o from 1e-3 to about 50 rad/s;
 * ``hinf_notch``: W1, W2 of :data:`NOTCH_WEIGHTS` with the constant W_d replaced by the notch-like
   W_d(s) = w_d (s^2 + 2 w_s s + w_s^2)/(s^2 + 2 d_N w_s s + w_s^2) of Sect. V
   (:mod:`pendcon_course.oscillatory.notch`), defaults :data:`NOTCH_DEFAULTS`.
@@ -38,9 +39,10 @@ from .plants import bar_plant
 __all__ = ["pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch", "sect5_designs", "BAR_WEIGHTS",
            "NOTCH_WEIGHTS", "NOTCH_DEFAULTS", "bar_design_plant", "SECT5_NAMES"]
 
-BAR_WEIGHTS = HinfWeights(k1=927.1, w_N1=1e-5, w_N2=100.0, w_Z1=0.3, k2=2273.0, w_N=2.522, W_d=23.66)
+BAR_WEIGHTS = HinfWeights(k1=36.408, w_N1=1e-5, w_N2=4465.8, w_Z1=48.784, k2=383.99, w_N=0.16165, W_d=104.76)
 """Weights of ``hinf_bar`` (see :class:`~pendcon_course.robust.weights.HinfWeights`): k1 [-], w_N1, w_N2,
-w_Z1, w_N [rad/s], k2 [V/rad], W_d [V]; from the Sect. V search (seed 4, docs/designs.md)."""
+w_Z1, w_N [rad/s], k2 [V/rad], W_d [V]; from the Sect. V search (seed 4) refined for criterion 1 by
+``spring_search --refine-bar --seed 12 --steps 400 --max-friction 0.15`` (docs/designs.md)."""
 NOTCH_WEIGHTS = HinfWeights(k1=877.3, w_N1=1e-5, w_N2=100.0, w_Z1=0.3, k2=1015.0, w_N=43.172, W_d=29.79)
 """W1 and W2 of ``hinf_notch`` (its W_d is the notch; ``W_d`` here is unused); from the same search."""
 NOTCH_DEFAULTS = {"w_s": 16.9015, "d_N": 0.166, "w_d": 185.2}

@@ -186,7 +186,7 @@ REFINED = ("k1", "k2", "w_N", "W_d", "w_N2", "w_Z1")
 
 
 def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11, steps: int = 400,
-               step: float = 0.5, log=None) -> dict:
+               step: float = 0.5, max_friction: float | None = None, log=None) -> dict:
     """A seeded local search on ``hinf_bar``'s weights for criterion 1 (V.3), after :func:`search`.
 
     From ``start`` (default :data:`~pendcon_course.oscillatory.designs.BAR_WEIGHTS`), each step multiplies
@@ -194,12 +194,15 @@ def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11
     the new set when the design exists, its spring damping meets criterion 2 and its largest pendulum-pole
     shift (:func:`~pendcon_course.oscillatory.criteria.pendulum_pole_shift`, linear: fast) is smaller.
     Whenever a kept set has a shift within criterion 1, V.3 is checked in full (nonlinear runs); the
-    search stops at the first set on which V.3 holds. Returns ``{"weights", "shift", "steps", "holds",
+    search stops at the first set on which V.3 holds. With ``max_friction`` [rad], a step is kept only
+    if the controller also holds the pendulum after a 0.02 rad kick with a Coulomb limit cycle of at
+    most that amplitude (:func:`~pendcon_course.oscillatory.criteria.friction_amplitude`: a nonlinear
+    run, made only for steps that lower the shift). Returns ``{"weights", "shift", "steps", "holds",
     "facts"}`` (the last kept set when none holds)."""
     from .. import parameters as prm
     from ..facts import check_all
     from ..facts.context import COURSE_TUNING
-    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, pendulum_pole_shift, spring_mode
+    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, friction_amplitude, pendulum_pole_shift, spring_mode
     from .designs import BAR_WEIGHTS, hinf_bar
 
     p = prm.COURSE if params is None else params
@@ -221,6 +224,10 @@ def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11
         s, d = score(cand)
         if not (0 < d <= SMALL_DAMPING and s < shift):
             continue
+        if max_friction is not None:
+            a = friction_amplitude(hinf_bar(cand, params=p).K, p)
+            if not a <= max_friction:           # nan (it falls) fails too
+                continue
         best, shift = cand, s
         if log:
             log(f"refine step {i}: shift {s:.3f}, spring damping {d:.4f}, {best}")
@@ -247,10 +254,13 @@ def main(argv=None) -> int:
     ap.add_argument("--refine-bar", action="store_true",
                     help="instead: refine hinf_bar's weights for criterion 1 on the course rig (refine_bar)")
     ap.add_argument("--steps", type=int, default=400, help="steps of --refine-bar")
+    ap.add_argument("--max-friction", type=float, default=None, metavar="RAD",
+                    help="--refine-bar keeps only controllers whose friction limit cycle is at most RAD")
     ap.add_argument("--json", help="write the search record (strict JSON) here")
     a = ap.parse_args(argv)
     if a.refine_bar:
-        r = refine_bar(seed=a.seed, steps=a.steps, log=lambda s: print(s, file=sys.stderr, flush=True))
+        r = refine_bar(seed=a.seed, steps=a.steps, max_friction=a.max_friction,
+                       log=lambda s: print(s, file=sys.stderr, flush=True))
         print(json.dumps(r))
         return 0
     given = []
