@@ -6,8 +6,8 @@ from pendcon_course import parameters
 from pendcon_course.facts.context import COURSE_TUNING
 from pendcon_course.facts.registry import Fact
 from pendcon_course.facts.search import draw_sect5
-from pendcon_course.oscillatory.spring_search import (SPRING_RANGES, bar_inertia, draw_spring, main, refine_bar, search,
-                                                      shortfall)
+from pendcon_course.oscillatory.spring_search import (SPRING_RANGES, bar_inertia, draw_spring, main, refine_bar,
+                                                      refine_notch, search, shortfall)
 from pendcon_course.robust.weights import DEFAULT_WEIGHTS
 
 
@@ -86,3 +86,10 @@ def test_refine_bar_with_a_friction_bound_rejects_weak_controllers():
     r = refine_bar(seed=11, steps=3, max_friction=1e-6)       # no controller has so small a cycle
     assert HinfWeights(**r["weights"]) == BAR_WEIGHTS
     assert friction_amplitude(hinf_bar(BAR_WEIGHTS).K) > 1e-6
+
+
+def test_refine_notch_keeps_d_N_small_and_the_notch_near_the_spring():
+    r = refine_notch(seed=13, steps=3, max_friction=None)
+    ws = np.sqrt(parameters.COURSE.c / parameters.COURSE.m0)
+    assert r["notch"]["d_N"] <= 0.5 and 0.95 * ws * 0.999 <= r["notch"]["w_s"] <= 1.05 * ws * 1.001
+    assert set(r) == {"weights", "notch", "shift", "steps", "holds", "facts"}

@@ -16,10 +16,16 @@ Two stages, everything from one ``numpy.random.default_rng(seed)``:
    (:func:`pendcon_course.facts.search.draw_sect5`: ``hinf_bar``'s W1/W2/W_d, the notch design's
    W1/W2 and its W_d with w_s near sqrt(c/m0)) and V.1-V.5 are checked with each.
 
+3. **Refinement** (optional, separate runs): :func:`refine_bar` and :func:`refine_notch`, seeded local
+   searches of one design's weights for criterion 1 (the pendulum-pole shift), keeping only steps that
+   keep criterion 2 and, with ``--max-friction``, a controller that holds the kicked pendulum.
+
 Run (single process; ``nice``; minutes)::
 
     nice -n 10 python -m pendcon_course.oscillatory.spring_search --seed 1 --springs 40 --top 4 \
         --tunings 12 --json spring_search.json
+    nice -n 10 python -m pendcon_course.oscillatory.spring_search --refine-bar --seed 12 --steps 400 \
+        --max-friction 0.15
 
 Conventions as everywhere in the course: phi from the hanging position (pi = upright), psi absolute,
 delta = psi - phi, u [V]; z [m] the spring deflection, SI units throughout.
@@ -36,7 +42,8 @@ import numpy as np
 
 from ..parameters import PlantParameters
 
-__all__ = ["SPRING_RANGES", "draw_spring", "bar_inertia", "shortfall", "search", "refine_bar", "main"]
+__all__ = ["SPRING_RANGES", "draw_spring", "bar_inertia", "shortfall", "search", "refine_bar", "refine_notch",
+           "main"]
 
 SPRING_RANGES = {
     "c": (3.0, 60.0, "N/m: soft extension springs of a lab kit; with m0 below, sqrt(c/m0) spans about "
@@ -242,6 +249,66 @@ def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11
             "facts": _brief(facts) if facts else None}
 
 
+def refine_notch(params: PlantParameters | None = None, seed: int = 13, steps: int = 300, step: float = 0.3,
+                 max_friction: float | None = 0.15, max_d_N: float = 0.5, log=None) -> dict:
+    """:func:`refine_bar`'s local search for ``hinf_notch`` (V.4 with V.5): the six W1/W2 weights of
+    :data:`REFINED` (``W_d`` is unused by the notch design) and the notch's w_d by exp(N(0, ``step``)),
+    d_N likewise but at most ``max_d_N`` (the paper: "relatively small"), w_s by exp(N(0, 0.03)) within
+    0.95..1.05 sqrt(c/m0); kept when the spring damping meets criterion 2, the shift falls and (with
+    ``max_friction`` [rad]) the friction cycle stays within it; V.4 and V.5 checked in full whenever the
+    shift is within criterion 1; stops when both hold."""
+    from .. import parameters as prm
+    from ..facts import check_all
+    from ..facts.context import COURSE_TUNING
+    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, friction_amplitude, pendulum_pole_shift, spring_mode
+    from .designs import NOTCH_DEFAULTS, NOTCH_WEIGHTS, hinf_notch
+
+    p = prm.COURSE if params is None else params
+    rng = np.random.default_rng(seed)
+    w0 = math.sqrt(p.c / p.m0)
+
+    def design(w, n):
+        return hinf_notch(weights=w, params=p, **n).K
+
+    def score(w, n):
+        try:
+            K = design(w, n)
+            return pendulum_pole_shift(K, p), spring_mode(K, p).damping
+        except (ValueError, ArithmeticError, RuntimeError):
+            return math.inf, -1.0
+
+    w, n = NOTCH_WEIGHTS, dict(NOTCH_DEFAULTS)
+    shift, _ = score(w, n)
+    facts = None
+    for i in range(steps):
+        cw = w.with_(**{k: float(f"{getattr(w, k) * math.exp(rng.normal(0.0, step)):.5g}") for k in REFINED})
+        cn = {"w_s": float(f"{min(max(n['w_s'] * math.exp(rng.normal(0.0, 0.03)), 0.95 * w0), 1.05 * w0):.5g}"),
+              "d_N": float(f"{min(n['d_N'] * math.exp(rng.normal(0.0, step)), max_d_N):.4g}"),
+              "w_d": float(f"{n['w_d'] * math.exp(rng.normal(0.0, step)):.5g}")}
+        sft, d = score(cw, cn)
+        if not (0 < d <= SMALL_DAMPING and sft < shift):
+            continue
+        if max_friction is not None:
+            try:
+                a = friction_amplitude(design(cw, cn), p)
+            except (ValueError, ArithmeticError, RuntimeError):
+                continue
+            if not a <= max_friction:
+                continue
+        w, n, shift = cw, cn, sft
+        if log:
+            log(f"refine step {i}: shift {sft:.3f}, spring damping {d:.4f}, {w}, {n}")
+        if sft <= MODERATE_SHIFT:
+            facts = check_all(p, COURSE_TUNING.with_(notch_weights=w, notch=tuple(n.items())), ids=("V.4", "V.5"))
+            if log:
+                log(f"    V.4 {facts[0].holds}, V.5 {facts[1].holds}: {_brief(facts)}")
+            if all(f.holds for f in facts):
+                return {"weights": w.as_dict(), "notch": n, "shift": shift, "steps": i + 1, "holds": True,
+                        "facts": _brief(facts)}
+    return {"weights": w.as_dict(), "notch": n, "shift": shift, "steps": steps, "holds": False,
+            "facts": _brief(facts) if facts else None}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pendcon_course.oscillatory.spring_search",
                                  description=__doc__.split("\n\n")[0])
@@ -253,11 +320,18 @@ def main(argv=None) -> int:
                     help="an attachment of your own to score too (repeatable; fields as parameters.py)")
     ap.add_argument("--refine-bar", action="store_true",
                     help="instead: refine hinf_bar's weights for criterion 1 on the course rig (refine_bar)")
-    ap.add_argument("--steps", type=int, default=400, help="steps of --refine-bar")
+    ap.add_argument("--refine-notch", action="store_true",
+                    help="instead: refine the notch design for V.4 with V.5 on the course rig (refine_notch)")
+    ap.add_argument("--steps", type=int, default=400, help="steps of --refine-bar / --refine-notch")
     ap.add_argument("--max-friction", type=float, default=None, metavar="RAD",
                     help="--refine-bar keeps only controllers whose friction limit cycle is at most RAD")
     ap.add_argument("--json", help="write the search record (strict JSON) here")
     a = ap.parse_args(argv)
+    if a.refine_notch:
+        r = refine_notch(seed=a.seed, steps=a.steps, max_friction=a.max_friction,
+                         log=lambda s: print(s, file=sys.stderr, flush=True))
+        print(json.dumps(r))
+        return 0
     if a.refine_bar:
         r = refine_bar(seed=a.seed, steps=a.steps, max_friction=a.max_friction,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
