@@ -5,6 +5,7 @@ import pytest
 from tests.exercise_helpers import assert_solution_passes, assert_student_version_not_yet
 from pendcon_course.exercises.ex07_notch import check_notch_design, spring_parameters
 from pendcon_course.oscillatory import spring_frequency
+from pendcon_course.parameters import NOMINAL
 
 NB = "ex07_notch.ipynb"
 
@@ -20,7 +21,7 @@ def test_student_version_says_not_yet():
 
 def test_spring_is_personal_and_away_from_the_course_spring():
     ws = [spring_frequency(spring_parameters(s)) for s in ("alice", "bob", "carol", "dave")]
-    assert all(14.0 <= w <= 20.0 for w in ws) and len(set(ws)) == 4
+    assert all(10.0 <= w <= 15.0 for w in ws) and len(set(ws)) == 4
 
 
 def test_hertz_are_named():
@@ -29,7 +30,7 @@ def test_hertz_are_named():
 
 
 def test_the_course_spring_is_named():
-    fb = check_notch_design(lambda p: (12.65, 0.3, 400.0), "alice")
+    fb = check_notch_design(lambda p: (spring_frequency(NOMINAL), 0.3, 400.0), "alice")
     assert not fb and "course's spring" in str(fb)
 
 

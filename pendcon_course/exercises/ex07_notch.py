@@ -1,7 +1,7 @@
 """Exercise 07 · the notch weight for a spring at another frequency (notebook 07, Sect. V).
 
 Each student's bar carries a spring of their own stiffness c [N/m] (drawn from the id: the
-spring-mass frequency sqrt(c/m0) lies between 14 and 20 rad/s instead of the course's 12.6). The
+spring-mass frequency sqrt(c/m0) lies between 10 and 15 rad/s instead of the course's 17.3). The
 student chooses the notch-like weight W_d(s) = w_d (s^2 + 2 w_s s + w_s^2)/(s^2 + 2 d_N w_s s + w_s^2)
 (``w_s`` [rad/s], ``d_N`` [-], ``w_d`` [V]); the grader designs the course's H-infinity controller with
 it on the student's bar plant (:func:`pendcon_course.oscillatory.hinf_notch`) and evaluates the three
@@ -11,8 +11,9 @@ Sect. V criteria on the student's spring plant (:func:`pendcon_course.oscillator
 * criterion 3 (the spring's oscillation at maximum deflection almost completely rejected:
   rho = A_spring / A_friction <= 0.2, no fall, no growth) is required;
 * criterion 1 (pendulum poles shifted by at most 25 %) is reported, not required: none of the
-  course's H-infinity designs meets it on this plant (the README's table of departures), so requiring
-  it would ask for more than the course itself shows.
+  course's notch design meets it (its poles sit near the spring's frequency and the spring mass moves
+  them: fact V.4, the README's table of departures), so requiring it would ask for more than the
+  course itself shows.
 
 The notch must also sit near the student's spring: |w_s / sqrt(c/m0) - 1| <= :data:`W_S_TOL`
 (the paper: "w_s is close to the eigenfrequency of the spring-mass system").
@@ -35,8 +36,8 @@ W_S_TOL = 0.15
 
 
 def spring_parameters(student_id: str | None = None) -> PlantParameters:
-    """The course's parameters with the student's spring stiffness c [N/m] (sqrt(c/m0) in 14..20 rad/s)."""
-    w = float(rng(student_id, EXERCISE).uniform(14.0, 20.0))
+    """The course's parameters with the student's spring stiffness c [N/m] (sqrt(c/m0) in 10..15 rad/s)."""
+    w = float(rng(student_id, EXERCISE).uniform(10.0, 15.0))
     return NOMINAL.with_(c=round(NOMINAL.m0 * w * w, 3))
 
 

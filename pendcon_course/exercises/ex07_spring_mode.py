@@ -1,7 +1,7 @@
 """Exercise 07 · the spring mode measured from a run (notebook 07, Sect. V).
 
-The student writes ``spring_mode_from_run(t, z)``: from a deflection run (the spring released from its
-end stop, the pendulum upright under a controller; no friction, so the spring oscillates freely), the
+The student writes ``spring_mode_from_run(t, z)``: from a deflection run (the spring released from
+:data:`Z0` = 2 mm, the pendulum upright under a controller; no friction, so the spring oscillates freely), the
 frequency [rad/s] and the damping ratio zeta [-] of the closed-loop spring mode (negative when the
 oscillation grows). The grader makes fresh runs (:func:`pendcon_course.oscillatory.deflection_run`) on
 the student's spring (stiffness drawn from the id) with three controllers (H2, whose spring mode grows;
@@ -20,11 +20,14 @@ from .grading import call, quiet, student_float
 from .variant import rng
 from .variant import student_id as student_id_of
 
-__all__ = ["EXERCISE", "spring_parameters", "runs", "check_spring_mode", "T_RUN"]
+__all__ = ["EXERCISE", "spring_parameters", "runs", "check_spring_mode", "T_RUN", "Z0"]
 
 EXERCISE = "ex07_spring_mode"
 T_RUN = 6.0
 """Length [s] of each run."""
+Z0 = 0.002
+"""Spring deflection [m] at the release: small, so every loop stays linear (from the 5 cm end stop the
+course's 0.11 kg mass drives the H2 loop into the voltage limit and it falls before its mode shows)."""
 
 
 def spring_parameters(student_id: str | None = None) -> PlantParameters:
@@ -47,7 +50,7 @@ def _runs(student_id: str) -> tuple:
     with quiet():
         for name, K in (("h2_bar", h2_bar(params=p).K), ("pole_placement_bar", pole_placement_bar(params=p).K),
                         ("hinf_notch", hinf_notch(w_s=spring_frequency(p), params=p).K)):
-            out.append((name, deflection_run(K, p, t_final=T_RUN, friction=False), spring_mode(K, p)))
+            out.append((name, deflection_run(K, p, z0=Z0, t_final=T_RUN, friction=False), spring_mode(K, p)))
     return tuple(out)
 
 
