@@ -28,9 +28,10 @@ SECT2_3 = {"II.1": True, "II.2": False, "II.3": True, "III.1": True, "III.2": Tr
            "III.4": True, "III.5": False, "III.6": True, "III.7": True, "III.8": True}
 """``facts --rig paper_sect3.toml``, Sect. II-III: with the course's settings (LQ gamma 0.1, 0.15) the
 LQ survives 6 V (III.5); II.2 fails on every rig (the IdHFDyn's H(s))."""
-SECT4_5 = {"IV.1": True, "IV.2": False, "IV.3": True, "IV.4": False, "IV.5": True, "IV.6": False,
-           "IV.7": True, "V.1": True, "V.2": False, "V.3": False, "V.4": False, "V.5": False}
-"""Sect. IV-V with the course's defaults (not tuned on this rig)."""
+SECT4_5 = {"IV.1": True, "IV.2": True, "IV.3": True, "IV.4": True, "IV.5": True, "IV.6": True,
+           "IV.7": True, "V.1": True, "V.2": True, "V.3": True, "V.4": False, "V.5": True}
+"""Sect. IV-V with the course's defaults, which were retuned on the course's rig, not on this one:
+they carry over (all of IV, and V as on the course's rig: V.4 fails on criterion 1)."""
 
 
 @pytest.fixture(scope="module")
@@ -102,3 +103,14 @@ def test_the_lq_falls_only_with_the_slower_differentiators(params):
     fall = runs[0.3]
     at_limit = np.abs(fall.u_sat) >= 0.999 * params.u_max
     assert fall.aborted and at_limit.any() and fall.t[np.argmax(at_limit)] < fall.t[-1] - 0.5
+
+
+@pytest.mark.slow
+def test_with_the_slower_lq_differentiators_all_but_two_hold(params):
+    """facts with gamma 0.3 added to the LQ's list (the found setting) on this rig: 21 of 23, only II.2
+    (the IdHFDyn's H(s), any rig) and V.4 (the notch design's pole shift, as on the course's rig) fail,
+    with the Sect. IV-V defaults tuned on the course's rig."""
+    from pendcon_course.facts import check_all
+    from pendcon_course.facts.context import COURSE_TUNING
+    got = check_all(params, COURSE_TUNING.with_(lq_gammas=COURSE_TUNING.lq_gammas + (FOUND.lq_gamma,)))
+    assert sorted(f.id for f in got if not f.holds) == ["II.2", "V.4"]
