@@ -119,8 +119,8 @@ def strict_json(obj, path: str = "", reasons: dict | None = None):
     return obj, reasons
 
 
-def _dump(path, obj):
-    """Write ``obj`` as strict JSON (allow_nan=False): non-finite numbers become null, and their reasons
+def write_json(path, obj):
+    """Write ``obj`` to ``path`` as strict JSON (allow_nan=False): non-finite numbers become null, and their reasons
     go to a top-level ``"null_reasons"`` {path: reason} when there are any."""
     clean, reasons = strict_json(obj)
     if reasons and isinstance(clean, dict):
@@ -156,6 +156,6 @@ def run_report(out: str = "report") -> list[str]:
     for fname, obj in (("plant.json", ctx.plant), ("controllers.json", ctx.controllers),
                        ("summary.json", ctx.summary)):
         path = os.path.join(out, fname)
-        _dump(path, obj)
+        write_json(path, obj)
         paths.append(path)
     return paths + ctx.figures

@@ -113,9 +113,9 @@ def test_bad_rig_file_is_one_line_exit_2(tmp_path, capsys):
 
 
 def test_report_files_are_strict_json_with_null_reasons(tmp_path):
-    from pendcon_course.report import _dump
+    from pendcon_course.report import write_json
     path = tmp_path / "summary.json"
-    _dump(str(path), {"controllers": {"h2_bar": {"sect5": {"rho": float("inf"), "ok": np.float64(1.5)}}}})
+    write_json(str(path), {"controllers": {"h2_bar": {"sect5": {"rho": float("inf"), "ok": np.float64(1.5)}}}})
     doc = _strict_loads(path.read_text())
     assert doc["controllers"]["h2_bar"]["sect5"] == {"rho": None, "ok": 1.5}
     assert list(doc["null_reasons"]) == ["controllers.h2_bar.sect5.rho"]

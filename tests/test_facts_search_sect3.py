@@ -89,3 +89,12 @@ def test_command_line_refuses_bad_input_in_one_line(tmp_path, capsys):
         main(["--omega2", "9,7"])
     assert exc.value.code == 2
     assert "--omega2 wants 0 < LO < HI" in capsys.readouterr().err
+
+
+def test_the_search_record_is_strict_json(tmp_path):
+    """--json writes the record through report.write_json: parsable by a strict parser."""
+    import json
+    out = tmp_path / "rec.json"
+    assert main(["--rigs", "0", "--bundled", "course", "--json", str(out)]) == 0
+    rec = json.loads(out.read_text(), parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
+    assert isinstance(rec, dict) and rec

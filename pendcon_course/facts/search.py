@@ -30,7 +30,6 @@ course's rig; with the course's W_d = 1000 they do).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -253,9 +252,8 @@ def main(argv=None) -> int:
         params = next(iter(starts.values())) if starts else course_parameters()
         rec = tradeoff_sect4(params, log=print)
         if a.json:
-            from ..report import strict_json
-            with open(a.json, "w", encoding="utf-8") as fh:
-                json.dump(strict_json(rec)[0], fh, indent=1, allow_nan=False)
+            from ..report import write_json
+            write_json(a.json, rec)
         return 0
     res = search(a.seed, a.rigs, a.top, a.tunings, starts, a.spread,
                  log=lambda s: print(s, file=sys.stderr, flush=True))
@@ -267,14 +265,11 @@ def main(argv=None) -> int:
                       notes=f"found by python -m pendcon_course.facts.search --seed {a.seed} --rigs {a.rigs} "
                             f"--top {a.top} --tunings {a.tunings} --spread {a.spread}")
     if a.json:
-        from ..report import strict_json
+        from ..report import write_json
         rec = dict(res)
         rec["best"] = {"name": best["name"], "params": best["params"].as_dict(),
                        "tuning": best["tuning"].as_dict(), "facts": best["facts"]}
-        clean, _ = strict_json(rec)
-        with open(a.json, "w", encoding="utf-8") as fh:
-            json.dump(clean, fh, indent=1, allow_nan=False)
-            fh.write("\n")
+        write_json(a.json, rec)
     return 0
 
 

@@ -468,10 +468,8 @@ def main(argv=None) -> int:
             f"{', '.join(fv['fails']) or 'none'}).\nSect. IV-V are not tuned on this rig."))
         print(f"wrote {a.out}")
     if a.json:
-        from ..report import strict_json
-        with open(a.json, "w", encoding="utf-8") as fh:
-            json.dump(strict_json(res)[0], fh, indent=1, allow_nan=False)
-            fh.write("\n")
+        from ..report import write_json
+        write_json(a.json, res)
     return 0
 
 

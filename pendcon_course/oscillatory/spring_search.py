@@ -357,10 +357,8 @@ def main(argv=None) -> int:
           f"{b['shortfall']:.3f}; {res['seconds']} s, seed {a.seed}); spring {b['spring']}")
     print(json.dumps(b["tuning"]))
     if a.json:
-        from ..report import strict_json
-        with open(a.json, "w", encoding="utf-8") as fh:
-            json.dump(strict_json(res)[0], fh, indent=1, allow_nan=False)
-            fh.write("\n")
+        from ..report import write_json
+        write_json(a.json, res)
     return 0
 
 
