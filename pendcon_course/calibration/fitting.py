@@ -62,6 +62,7 @@ class Calibration:
     model_errors: dict = field(default_factory=dict)  # [-] per record: held-out relative model error
     model_error: float | None = None                  # [-] the profile's model_error (the larger of
     model_error_uncertainty: float = 0.0              #   those and this: the parameters' spread)
+    refined_from: str = "the linear fit"              # where the output-error refinement started
 
     def changed(self) -> dict:
         """Named parameters whose value differs from START's."""
@@ -176,15 +177,13 @@ def calibrate(records, start) -> Calibration:
     if train.starts.size < MIN_SEGMENTS:
         raise CalibrationError(f"too little data: {train.starts.size} training segments of 0.2 s, "
                                f"calibration needs at least {MIN_SEGMENTS} (some 5 s of motion)")
+    _check_motion(cal, st)
     lin = linear_fit.fit(cal, fixed, drop, (st["offset_phi"], st["offset_delta"]))
-    if not all(lin.base[k] > 0 for k in ("M11", "M22", "a1", "a2", "b")):
-        raise CalibrationError("the records do not excite the mechanics: the linear fit gives a "
-                               "non-positive inertia or gravity term (record larger swings of both links)")
-    offsets = (lin.base["offset_phi"], lin.base["offset_delta"])
-    train = shooting.build_segments(cal, held_out=False, offsets=offsets)
-    free = [i for i, n in enumerate(BASE[:N_TH]) if n not in fixed and n not in drop]
     res_floor = st["encoder_resolution"] / np.sqrt(12.0)
-    ref = shooting.refine(_theta(lin.base), offsets, train, free, res_floor)
+    theta0, offsets, train, refined_from = _refinement_start(cal, lin.base, dict(base_start, **fixed),
+                                                             res_floor)
+    free = [i for i, n in enumerate(BASE[:N_TH]) if n not in fixed and n not in drop]
+    ref = shooting.refine(theta0, offsets, train, free, res_floor)
     base = dict(zip(BASE[:N_TH], map(float, ref.theta)))
     for n, v in fixed.items():
         base[n] = float(v)
@@ -194,6 +193,7 @@ def calibrate(records, start) -> Calibration:
     base_t = dict(base, **dict(zip(timing, map(float, ref.tau))))
     dof = ref.n_segments - len(fitted_names)
     hw = interval_halfwidth(ref.cov, dof)
+    _check_determined(base, dict(zip(fitted_names, hw)))
     intervals = {n: [base_t[n] - w, base_t[n] + w] for n, w in zip(fitted_names, hw)}
     named, reps = named_from_base(st, base)
     q = hw[0] / np.sqrt(max(ref.cov[0, 0], 1e-300))
@@ -223,12 +223,73 @@ def calibrate(records, start) -> Calibration:
                          n_held_out=int(held.starts.size), iterations=ref.iterations,
                          input_timing={c.name: float(t) for c, t in zip(cal, ref.tau)},
                          model_errors=errors, model_error=named["model_error"],
-                         model_error_uncertainty=spread)
+                         model_error_uncertainty=spread, refined_from=refined_from)
     result.evidence = evidence(result)
     if clipped:
         result.evidence += (" Fitted below zero (their intervals say how far) and written as 0 in the profile: "
                             + ", ".join(clipped) + ".")
     return result
+
+
+MOTION_COUNTS = 20
+"""Fewest encoder counts [-] each link must move (range over all records) for a calibration: below
+that the records cannot show an inertia or a gravity term."""
+
+NEEDED = ("M11", "M22", "b", "a1", "a2")
+"""Base parameters every calibration must determine (positive, 95 % half-width under their value)."""
+
+
+def _check_motion(cal, st):
+    """Refuse records in which a link hardly moves (fewer than :data:`MOTION_COUNTS` counts)."""
+    res = st["encoder_resolution"]
+    still = [name for name, span in (
+        ("phi", max(np.ptp(c.phi_m) for c in cal)),
+        ("delta", max(np.ptp(c.delta_m) for c in cal))) if span < MOTION_COUNTS * res]
+    if still:
+        raise CalibrationError(f"the records do not excite the mechanics: {' and '.join(still)} move(s) by "
+                               f"fewer than {MOTION_COUNTS} encoder counts (record larger swings of both "
+                               "links, and an elbow torque u2 if the rig has one)")
+
+
+def _plausible(base) -> bool:
+    """A physically possible base parameter set: positive inertias and gravity terms, and a mass
+    matrix positive definite at every elbow angle (M11 M22 > (|b| + |M12c|)^2)."""
+    if not all(np.isfinite(base[k]) and base[k] > 0 for k in NEEDED):
+        return False
+    return base["M11"] * base["M22"] > (abs(base["b"]) + abs(base["M12c"])) ** 2
+
+
+def _refinement_start(cal, lin_base, start_base, res_floor):
+    """(theta, offsets, training segments, which) the output-error refinement starts from: the linear fit's
+    estimate or START's, whichever predicts the training segments better (:func:`.shooting.prediction_cost`).
+
+    The linear fit differentiates the angles twice; where that is poor (a coarse encoder at a slow
+    sample rate, or an elbow spinning at tens of rad/s, whose centripetal terms b sin(delta) psi'^2
+    dwarf the torques) its errors-in-variables shrink every estimate towards zero, and a refinement
+    started there diverges. START (within some 30 % of a real rig) is then the better start."""
+    tried = []
+    for which, base in ((("the linear fit", lin_base),) if _plausible(lin_base) else ()) + (("START", start_base),):
+        offsets = (base["offset_phi"], base["offset_delta"])
+        seg = shooting.build_segments(cal, held_out=False, offsets=offsets)
+        th = _theta(base)
+        tried.append((shooting.prediction_cost(th, offsets, seg, res_floor), th, offsets, seg, which))
+    cost, th, offsets, seg, which = min(tried, key=lambda c: c[0])
+    if not np.isfinite(cost):
+        raise CalibrationError("neither the linear fit nor START predicts the records (their short "
+                               "simulations diverge): START is too far from this rig; measure its masses, "
+                               "lengths and gears again")
+    return th, offsets, seg, which
+
+
+def _check_determined(base, halfwidth):
+    """Refuse a refinement that leaves an inertia or gravity term non-positive or undetermined."""
+    bad = [n for n in NEEDED if not (base[n] > 0 and np.isfinite(halfwidth.get(n, 0.0))
+                                      and halfwidth.get(n, 0.0) < abs(base[n]))]
+    if bad:
+        raise CalibrationError(
+            "the records do not excite the mechanics: " + ", ".join(
+                f"{n} = {base[n]:.3g} +- {halfwidth.get(n, float('nan')):.2g}" for n in bad)
+            + " (try " + "; ".join(NEXT_EXPERIMENT[n] for n in bad) + ")")
 
 
 def evidence(c: Calibration) -> str:

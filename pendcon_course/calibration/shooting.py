@@ -26,12 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .base import CalibrationError
 from .differentiate import smooth_derivatives
 from .records import actuator_samples, segments
 from .segment_sim import N_TH, simulate_segments, substeps_for
 
 __all__ = ["Segments", "build_segments", "initial_states", "refine", "Refinement", "covariance",
-           "fit_initial_states", "predict"]
+           "fit_initial_states", "predict", "prediction_cost"]
 
 
 @dataclass
@@ -133,6 +134,19 @@ def predict(th, offsets, x0, seg: Segments, tau=0.0) -> np.ndarray:
     y[..., 0] += offsets[0]
     y[..., 1] += offsets[1]
     return y
+
+
+def prediction_cost(th, offsets, seg: Segments, res_floor: float) -> float:
+    """How well ``th``, ``offsets`` predict the segments from their filter-estimated starts: the sum over
+    the two channels of log(RMS error [rad]) (each RMS at least ``res_floor``), i.e. the Gaussian
+    likelihood with one unknown variance per channel, up to constants; ``inf`` when a simulation
+    diverges (non-positive mass matrix, NaN). Lower is better; compares refinement starts."""
+    with np.errstate(all="ignore"):
+        e = seg.y - predict(th, offsets, seg.x0_guess, seg)
+        rms = [np.sqrt(np.mean(e[..., a][seg.mask] ** 2)) for a in range(2)]
+    if not all(np.isfinite(rms)):
+        return float("inf")
+    return float(sum(np.log(max(r, res_floor)) for r in rms))
 
 
 @dataclass
@@ -255,11 +269,15 @@ def refine(theta0, offsets0, seg: Segments, free, res_floor: float, max_iter: in
         scale[i] = max(scale[i], 1e-3 * abs(p[0]))
     x0 = seg.x0_guess.copy()
     sigma = np.array([1.0, 1.0])
-    e = _residuals(p, x0, seg, sigma)
-    for axis in range(2):  # initial weights from the linear fit's prediction
-        sigma[axis] = max(np.sqrt(np.mean(e[..., axis][seg.mask] ** 2)), res_floor)
-    e = _residuals(p, x0, seg, sigma)
-    cost = float(np.sum(e ** 2))
+    with np.errstate(all="ignore"):   # a diverging start (NaN, overflow) is refused just below
+        e = _residuals(p, x0, seg, sigma)
+        for axis in range(2):  # initial weights from the starting parameters' prediction
+            sigma[axis] = max(np.sqrt(np.mean(e[..., axis][seg.mask] ** 2)), res_floor)
+        e = _residuals(p, x0, seg, sigma)
+        cost = float(np.sum(e ** 2))
+    if not np.isfinite(cost):
+        raise CalibrationError("the starting parameters make the short simulations of the records diverge "
+                               "(a non-positive inertia or gravity term): START is too far from this rig")
     lam, it = 1e-3, 0
     for it in range(1, max_iter + 1):
         Jg, Jl = _jacobian(p, x0, seg, sigma, gfree, scale, e)
@@ -295,6 +313,9 @@ def refine(theta0, offsets0, seg: Segments, free, res_floor: float, max_iter: in
         sigma[axis] = max(np.sqrt(np.mean(raw[..., axis][seg.mask] ** 2)), res_floor)
     e = _residuals(p, x0, seg, sigma)
     Jg, Jl = _jacobian(p, x0, seg, sigma, gfree, scale, e)
+    if not (np.all(np.isfinite(Jg)) and np.all(np.isfinite(Jl))):
+        raise CalibrationError("the fitted parameters sit where the short simulations diverge (a mass "
+                               "matrix near singular): the records do not determine the mechanics")
     cov_s, _ = covariance(Jg, Jl, e.reshape(e.shape[0], -1), len(gfree))
     sc = scale[list(gfree)]
     cov = cov_s * np.outer(sc, sc)
