@@ -14,7 +14,10 @@ The causes (see docs/your-rig.md, "When calibrate refuses"):
   estimate was the only start of the refinement: non-positive terms were refused as "do not excite",
   and a start whose mass matrix is not positive definite made every simulation NaN, which reached
   numpy's SVD ("SVD did not converge"). The refinement now starts from whichever of the linear fit
-  and START predicts the training segments better.
+  and START predicts the training segments better;
+* START is only a start up to its scale: START's free terms are also tried times a common factor
+  (1e-3..1e3), which is the same motion as torques in another unit, so a log whose torques are
+  1000 times too large (mN m read as N m) still calibrates, to 1000 times the rig's parameters.
 """
 import numpy as np
 import pytest
@@ -28,7 +31,7 @@ from pendcon_course.exercises import ex09_import_calibrate as ex
 
 
 def _case(sid, run):
-    """(record, START, truth base) of one exercise 09 log, as ex09's ``usable_run`` calibrates it."""
+    """(record, START, truth base) of one exercise 09 log on the course grid, with the datasheet START."""
     rig = ex.variant(sid)["rig"]
     return ex.log_truth(sid, run), datasheet_start(rig_parameters(rig)), base_from_named(rig)
 
@@ -68,8 +71,18 @@ def test_the_cause_the_linear_fit_shrinks_and_the_refinement_starts_from_start(s
     assert all(r < 0.7 for r in ratio.values()), ratio
     rec, start, truth = _case(sid, run)
     cal = calibrate([rec], start)
-    assert cal.refined_from == "START"
+    assert cal.refined_from.startswith("START"), cal.refined_from
     assert all(_inside(cal, truth).values())
+
+
+def test_torques_in_the_wrong_unit_calibrate_to_the_scaled_rig():
+    """Torques 1000 times too large on a log where the linear fit is poor: START x 1000 is the start,
+    and the fit is 1000 times the rig (the scale the grader's "same factor" hint names)."""
+    rec, start, truth = _case(*ROTATING[2])
+    cols = dict(rec.columns, u=1e3 * rec.columns["u"], u2=1e3 * rec.columns["u2"])
+    cal = calibrate([Record(dict(rec.meta), cols, rec.path)], start)
+    assert cal.refined_from == "START x 1e+03"
+    assert all(_inside(cal, {n: 1e3 * truth[n] for n in ex.JUDGED}).values())
 
 
 def test_a_coarse_slow_encoder_calibrates():

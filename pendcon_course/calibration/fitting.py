@@ -181,7 +181,7 @@ def calibrate(records, start) -> Calibration:
     lin = linear_fit.fit(cal, fixed, drop, (st["offset_phi"], st["offset_delta"]))
     res_floor = st["encoder_resolution"] / np.sqrt(12.0)
     theta0, offsets, train, refined_from = _refinement_start(cal, lin.base, dict(base_start, **fixed),
-                                                             res_floor)
+                                                             set(fixed) | set(drop), res_floor)
     free = [i for i, n in enumerate(BASE[:N_TH]) if n not in fixed and n not in drop]
     ref = shooting.refine(theta0, offsets, train, free, res_floor)
     base = dict(zip(BASE[:N_TH], map(float, ref.theta)))
@@ -259,26 +259,41 @@ def _plausible(base) -> bool:
     return base["M11"] * base["M22"] > (abs(base["b"]) + abs(base["M12c"])) ** 2
 
 
-def _refinement_start(cal, lin_base, start_base, res_floor):
-    """(theta, offsets, training segments, which) the output-error refinement starts from: the linear fit's
-    estimate or START's, whichever predicts the training segments better (:func:`.shooting.prediction_cost`).
+SCALES = 10.0 ** np.arange(-3.0, 3.01, 0.25)
+"""Common factors [-] tried on START's base parameters (those not fixed) as refinement starts: a
+factor c on every inertia, gravity and friction term is the same motion as the torques divided by c,
+so this finds a START whose torque scale is wrong (say N m for mN m) or whose rig is much larger."""
+
+
+def _refinement_start(cal, lin_base, start_base, fixed, res_floor):
+    """(theta, offsets, training segments, which) the output-error refinement starts from: the linear
+    fit's estimate, or START's with all its free terms multiplied by a common factor from
+    :data:`SCALES` (1 included), whichever predicts the training segments best
+    (:func:`.shooting.prediction_cost`).
 
     The linear fit differentiates the angles twice; where that is poor (a coarse encoder at a slow
     sample rate, or an elbow spinning at tens of rad/s, whose centripetal terms b sin(delta) psi'^2
     dwarf the torques) its errors-in-variables shrink every estimate towards zero, and a refinement
-    started there diverges. START (within some 30 % of a real rig) is then the better start."""
+    started there diverges. START (within some 30 % of a real rig, up to its scale) is then the better
+    start."""
     tried = []
-    for which, base in ((("the linear fit", lin_base),) if _plausible(lin_base) else ()) + (("START", start_base),):
+    free = np.array([n not in fixed for n in BASE[:N_TH]])
+    cands = [("the linear fit", _theta(lin_base), lin_base)] if _plausible(lin_base) else []
+    th_start = _theta(start_base)
+    for c in SCALES:
+        name = "START" if c == 1.0 else f"START x {c:.3g}"
+        cands.append((name, np.where(free, c * th_start, th_start), start_base))
+    segs = {}
+    for which, th, base in cands:
         offsets = (base["offset_phi"], base["offset_delta"])
-        seg = shooting.build_segments(cal, held_out=False, offsets=offsets)
-        th = _theta(base)
-        tried.append((shooting.prediction_cost(th, offsets, seg, res_floor), th, offsets, seg, which))
-    cost, th, offsets, seg, which = min(tried, key=lambda c: c[0])
+        if offsets not in segs:
+            segs[offsets] = shooting.build_segments(cal, held_out=False, offsets=offsets)
+        tried.append((shooting.prediction_cost(th, offsets, segs[offsets], res_floor), which, th, offsets))
+    cost, which, th, offsets = min(tried, key=lambda c: c[0])
     if not np.isfinite(cost):
-        raise CalibrationError("neither the linear fit nor START predicts the records (their short "
-                               "simulations diverge): START is too far from this rig; measure its masses, "
-                               "lengths and gears again")
-    return th, offsets, seg, which
+        raise CalibrationError("neither the linear fit nor START at any scale predicts the records (their "
+                               "short simulations diverge): measure the rig's masses, lengths and gears again")
+    return th, offsets, segs[offsets], which
 
 
 def _check_determined(base, halfwidth):

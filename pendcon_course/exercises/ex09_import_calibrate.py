@@ -150,27 +150,15 @@ def _log(student: str, run: str):
 
 
 def usable_run(student: str | None, purpose: str = "yours") -> str:
-    """The first recording ``purpose``, ``purpose-1``, ... of the student's rig that the course's own
-    calibration (with the datasheet's START, :func:`~pendcon_course.calibration.foreign.datasheet_start`)
-    accepts, as an instructor hands out only logs that work: a run that starts with the elbow spinning
-    through many revolutions, or one the calibration's linear fit cannot invert, is recorded again
-    (3 of 24 runs in a trial)."""
+    """The recording ``purpose`` of the student's rig: every recording is used as made. (Until the
+    calibration's refinement could start from START, a run whose elbow spun through many revolutions
+    or whose encoder was coarse and slow was refused by the course's own calibration and recorded
+    again; tests/test_calibration_robust.py now requires every such log to calibrate.)"""
     return _usable_run(student_id(student), purpose)
 
 
-@lru_cache(maxsize=16)
 def _usable_run(sid: str, purpose: str) -> str:
-    from ..calibration import calibrate
-    from ..calibration.foreign import datasheet_start, rig_parameters
-    start = datasheet_start(rig_parameters(variant(sid)["rig"]))
-    for k in range(RUNS):
-        run = purpose if k == 0 else f"{purpose}-{k}"
-        try:
-            calibrate([log_truth(sid, run)], start)
-        except Exception:  # noqa: BLE001 - any refusal of the course's calibration: record again
-            continue
-        return run
-    raise RuntimeError(f"no usable log of {sid!r}'s rig in {RUNS} runs")  # pragma: no cover
+    return purpose
 
 
 def write_log(student: str | None, path, run: str | None = None) -> str:
