@@ -116,7 +116,7 @@ def test_a_record_whose_elbow_does_not_move_is_refused_naming_delta():
     t = np.arange(n) * 2.5e-3
     rec = Record({"experiment": "free", "equilibrium": "down-down", "sample_time": 2.5e-3},
                  {"t": t, "u": np.sin(3 * t), "phi": 0.5 * np.sin(3 * t), "delta": np.zeros(n)}, "stuck.csv")
-    with pytest.raises(CalibrationError, match="do not excite the mechanics: delta move") as info:
+    with pytest.raises(CalibrationError, match="do not excite the mechanics: delta moves by fewer") as info:
         calibrate([rec], datasheet_start(rig_parameters(ex.variant("s3")["rig"])))
     assert "\n" not in str(info.value) and "swings of both links" in str(info.value)
 

@@ -246,7 +246,8 @@ def _check_motion(cal, st):
         ("phi", max(np.ptp(c.phi_m) for c in cal)),
         ("delta", max(np.ptp(c.delta_m) for c in cal))) if span < MOTION_COUNTS * res]
     if still:
-        raise CalibrationError(f"the records do not excite the mechanics: {' and '.join(still)} move(s) by "
+        verb = "moves" if len(still) == 1 else "move"
+        raise CalibrationError(f"the records do not excite the mechanics: {' and '.join(still)} {verb} by "
                                f"fewer than {MOTION_COUNTS} encoder counts (record larger swings of both "
                                "links, and an elbow torque u2 if the rig has one)")
 
