@@ -50,8 +50,6 @@ MAX_HALF_WIDTH = 0.05
 """Largest relative half-width of a judged 95 % interval, except M12c's (the course's calibration of a
 10 s log reaches 0.1-0.6 % for M11, M22, b, a1, a2; M12c, the elbow rotor's small coupling term, is
 only judged by its interval: its half-width is 0.4-35 % of it, depending on the rig)."""
-RUNS = 6
-"""Recordings tried for a log (see :func:`usable_run`)."""
 
 _COUNTS = (2048, 4096, 8192)
 _NAMES = {"t": ("time", "stamp", "clock", "t_log"), "phi": ("enc_a", "q1", "pos_lower", "theta1"),
@@ -154,10 +152,6 @@ def usable_run(student: str | None, purpose: str = "yours") -> str:
     calibration's refinement could start from START, a run whose elbow spun through many revolutions
     or whose encoder was coarse and slow was refused by the course's own calibration and recorded
     again; tests/test_calibration_robust.py now requires every such log to calibrate.)"""
-    return _usable_run(student_id(student), purpose)
-
-
-def _usable_run(sid: str, purpose: str) -> str:
     return purpose
 
 
