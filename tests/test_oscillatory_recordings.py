@@ -58,7 +58,7 @@ def test_logs_show_the_papers_outcomes():
 
 def test_report_part_contributes_controllers_facts_and_figures(tmp_path):
     from pendcon_course.oscillatory.report_part import contribute
-    from pendcon_course.report import ReportContext, _dump
+    from pendcon_course.report import ReportContext, write_json
     ctx = ReportContext(str(tmp_path))
     contribute(ctx)
     names = {"pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch"}
@@ -72,5 +72,5 @@ def test_report_part_contributes_controllers_facts_and_figures(tmp_path):
     assert ctx.summary["controllers"]["hinf_notch"]["stable"]["spring"] is True
     for fig in ("fig_5_1", "fig_5_2", "fig_5_3"):
         assert os.path.getsize(tmp_path / f"{fig}.png") > 10_000
-    _dump(str(tmp_path / "summary.json"), ctx.summary)
+    write_json(str(tmp_path / "summary.json"), ctx.summary)
     json.loads((tmp_path / "summary.json").read_text())
