@@ -39,7 +39,7 @@ from .checks import Feedback, call
 from .variant import rng as variant_rng, student_id
 
 __all__ = ["EXERCISE", "DURATION", "JUDGED", "MAX_HALF_WIDTH", "variant", "logger_format", "datasheet", "write_log",
-           "log_truth", "usable_run", "check_import", "check_calibration"]
+           "log_truth", "check_import", "check_calibration"]
 
 EXERCISE = "ex09_import_calibrate"
 DURATION = 10.0
@@ -147,20 +147,12 @@ def _log(student: str, run: str):
                       sample_time=v["format"]["sample_time"], jitter=v["format"]["jitter"], u2_on=True)
 
 
-def usable_run(student: str | None, purpose: str = "yours") -> str:
-    """The recording ``purpose`` of the student's rig: every recording is used as made. (Until the
-    calibration's refinement could start from START, a run whose elbow spun through many revolutions
-    or whose encoder was coarse and slow was refused by the course's own calibration and recorded
-    again; tests/test_calibration_robust.py now requires every such log to calibrate.)"""
-    return purpose
-
-
-def write_log(student: str | None, path, run: str | None = None) -> str:
+def write_log(student: str | None, path, run: str = "yours") -> str:
     """Write the student's log (``run`` names the recording: by default the student's own,
-    ``usable_run(student)``; the graders record fresh ones) to ``path`` in the other lab's format;
-    returns the path."""
+    ``"yours"``; the graders record fresh ones, "grade-import" and "grade-calibration") to ``path``
+    in the other lab's format; returns the path. Every recording is used as made: the calibration
+    copes with spinning elbows and coarse encoders (tests/test_calibration_robust.py)."""
     sid = student_id(student)
-    run = usable_run(sid) if run is None else run
     f = variant(sid)["format"]
     log = _log(sid, run)
     counts = f["counts"]
@@ -222,8 +214,8 @@ def check_import(maps, student: str | None = None) -> Feedback:
     if isinstance(maps, str) or not isinstance(maps, (list, tuple)) or not all(isinstance(m, str) for m in maps):
         return fb.fail('return a list of --map strings, e.g. ["t=clock/1000", "phi=-q1", ...]')
     f = variant(sid)["format"]
+    run = "grade-import"
     with tempfile.TemporaryDirectory(prefix="ex09-") as tmp:
-        run = usable_run(sid, "grade-import")
         path = write_log(sid, os.path.join(tmp, "fresh_log.csv"), run=run)
         try:
             rec = import_log(path, list(maps), sample_time=f["sample_time"], start="measured")
@@ -271,7 +263,7 @@ def check_calibration(func, student: str | None = None) -> Feedback:
     sid = student_id(student)
     truth = base_from_named(variant(sid)["rig"])
     with tempfile.TemporaryDirectory(prefix="ex09-") as tmp:
-        path = write_log(sid, os.path.join(tmp, "fresh_log.csv"), run=usable_run(sid, "grade-calibration"))
+        path = write_log(sid, os.path.join(tmp, "fresh_log.csv"), run="grade-calibration")
         cal, err = call(fb, func, path)
     if err is not None:
         return fb
