@@ -7,11 +7,10 @@ import nbformat
 import numpy as np
 import pytest
 
-from pendcon_course.exercises import check_linearization, check_nrmse, check_pole_placement
+from pendcon_course.exercises import check_nrmse, check_pole_placement
 from pendcon_course.exercises.build import (ROOT, run_notebook, stale, strip_markdown, strip_solution,
                                             student_notebook)
 from pendcon_course.exercises.checks import Feedback, NotYet
-from pendcon_course.linearize import up_up
 
 SOLUTIONS = sorted(glob.glob(os.path.join(ROOT, "solutions", "*.ipynb")))
 MINE = [p for p in SOLUTIONS if os.path.basename(p)[:4] in ("ex01", "ex02", "ex03", "ex04")]
@@ -162,24 +161,6 @@ def test_require_raises_not_yet_rendered_without_traceback(capsys):
     ok = Feedback("y").note("fine")
     assert ok.require() is None          # printed, not displayed: nbgrader reads a value as credit
     assert capsys.readouterr().out == "y: PASSED\n  - fine\n"
-
-
-def _true_linearization(p):
-    g = up_up(p)
-    return g.A, g.B
-
-
-def test_linearization_checker_names_typical_mistakes():
-    assert check_linearization(_true_linearization)
-    fb = check_linearization(lambda p: (_true_linearization(p)[0], -_true_linearization(p)[1]))
-    assert not fb and "wrong sign" in str(fb)
-    from pendcon_course.linearize import linear_model
-    fb = check_linearization(lambda p: (linear_model("down-down", p).A, linear_model("down-down", p).B))
-    assert not fb and "hanging position" in str(fb)
-    from pendcon_course.parameters import NOMINAL
-    A0, B0 = _true_linearization(NOMINAL)
-    fb = check_linearization(lambda p: (A0, B0))
-    assert not fb and "hard-coded" in str(fb)
 
 
 def test_nrmse_checker_names_typical_mistakes():

@@ -15,6 +15,7 @@ def _true_linearization(p):
 
 def test_linearization_checker_names_typical_mistakes():
     assert check_linearization(_true_linearization, "alice")
+    assert check_linearization(_true_linearization)       # the default id (STUDENT_ID / hub user)
     fb = check_linearization(lambda p: (_true_linearization(p)[0], -_true_linearization(p)[1]))
     assert not fb and "wrong sign" in str(fb)
     fb = check_linearization(lambda p: (linear_model("down-down", p).A, linear_model("down-down", p).B))
