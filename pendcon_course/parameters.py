@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace, asdict
 
-__all__ = ["PlantParameters", "NOMINAL", "COURSE", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
+__all__ = ["PlantParameters", "NOMINAL", "COURSE", "FORMER_COURSE", "STRONG_MOTOR", "STRONG_MOTOR_C_A", "SHORT_LINK_CANDIDATE",
            "describe", "G", "INPUTS"]
 
 INPUTS = ("voltage", "torque")
@@ -46,21 +46,21 @@ class PlantParameters:
     """
 
     # --- pendulum 1 (T-shaped lower link, driven at D1) ---
-    m1: float = _p(0.60, "kg", "chosen: aluminium T-link with the D2 bearing and encoder (lab scale)")
-    l1: float = _p(0.10, "m", "chosen: D1 to S1; calibrated with m1 for omega_1, omega_2")
-    J1S: float = _p(0.0060, "kg m^2", "chosen: T-link inertia about S1 (a 0.30 m bar plus cross piece)")
-    L: float = _p(0.25, "m", "chosen: D1 to D2")
+    m1: float = _p(0.53371, "kg", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); T-link with the D2 bearing and encoder (the former course rig: 0.60)")
+    l1: float = _p(0.083689, "m", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); D1 to S1 (former: 0.10)")
+    J1S: float = _p(0.0076779, "kg m^2", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); T-link inertia about S1 (former: 0.0060)")
+    L: float = _p(0.25212, "m", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); D1 to D2 (former: 0.25)")
     # --- pendulum 2 (upper link, free joint D2) ---
-    m2: float = _p(0.15, "kg", "chosen: 0.36 m aluminium rod")
-    l2: float = _p(0.18, "m", "chosen: D2 to S2 (half the rod length)")
-    J2S: float = _p(0.00162, "kg m^2", "m2 (0.36 m)^2 / 12, a thin rod about its centre")
+    m2: float = _p(0.12262, "kg", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); upper rod (former: 0.15)")
+    l2: float = _p(0.19205, "m", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); D2 to S2 (former: 0.18)")
+    J2S: float = _p(0.0018731, "kg m^2", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); upper rod about S2 (former: 0.00162, a thin 0.36 m rod)")
     # --- friction (paper Sect. II: viscous plus Coulomb at both joints) ---
-    r_phi_c: float = _p(0.010, "N m", "chosen: Coulomb friction of the motor and D1 bearing")
+    r_phi_c: float = _p(0.010611, "N m", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); Coulomb friction of the motor and D1 bearing (former: 0.010)")
     r_phi_v: float = _p(0.0020, "N m s/rad", "chosen: viscous friction and back-emf damping at D1")
     r_psi_c: float = _p(0.0010, "N m", "chosen: Coulomb friction of the D2 ball bearing")
     r_psi_v: float = _p(0.00010, "N m s/rad", "chosen: viscous friction at D2")
     # --- actuator (paper Sect. II: M_a = c_a k_i u = k u) ---
-    c_a: float = _p(0.10, "N m/A", "chosen: motor torque constant")
+    c_a: float = _p(0.12448, "N m/A", "Sect. III search (search_sect3 --seed 1, draw 3; docs/designs.md); motor torque constant (former: 0.10)")
     k_i: float = _p(0.50, "A/V", "chosen: transconductance of the PWM current amplifier")
     u_max: float | None = _p(10.0, "V", "chosen: amplifier input limit, so the 6 V disturbance leaves 4 V "
                                         "(None or inf: no limit; N m on a torque-input rig)")
@@ -196,8 +196,14 @@ def describe(p: PlantParameters | None = None) -> str:
 # because a profile is "the course's parameters with some changed".
 from .rigs.profile import _active_parameters, _bundled_parameters  # noqa: E402
 
+FORMER_COURSE = _bundled_parameters("former_course")
+"""The course's rig until 2026-12-16 (profile ``former_course``): m1 0.60 kg, l1 0.10 m, J1S 0.0060 kg m^2,
+L 0.25 m, m2 0.15 kg, l2 0.18 m, J2S 0.00162 kg m^2, r_phi_c 0.010 N m, c_a 0.10 N m/A, the rest as
+:data:`COURSE`. The Sect. III search started from it and found :data:`COURSE`; 20 of the paper's 23
+claims hold on it (the LQ survives 6 V there), 21 on COURSE (docs/designs.md)."""
+
 STRONG_MOTOR = _bundled_parameters("strong_motor")
-"""The strong-motor variant (profile ``strong_motor``): COURSE with c_a = :data:`STRONG_MOTOR_C_A`.
+"""The strong-motor variant (profile ``strong_motor``): :data:`FORMER_COURSE` with c_a = :data:`STRONG_MOTOR_C_A`.
 
 Chosen, not measured: the paper gives no motor constant. It is the smallest value on a 0.05 N m/A
 grid (scans recorded in docs/designs.md) at which the paper's sentence "the LQ controller stabilizes
@@ -206,12 +212,12 @@ the pendulum but cannot reject 6 V, it falls; H2 rejects it, slowly" holds for e
 gravity torque amplitude a1 = 0.96 N m of link 1. On this variant the Fig. 3.1 phenomenon is lost."""
 
 STRONG_MOTOR_C_A = STRONG_MOTOR.c_a
-"""Torque constant [N m/A] of the strong-motor variant (3.5 x the course's c_a)."""
+"""Torque constant [N m/A] of the strong-motor variant (3.5 x the former course rig's 0.10)."""
 
 SHORT_LINK_CANDIDATE = _bundled_parameters("short_link")
 """A mechanical calibration on which all five Sect. III facts hold at once (profile ``short_link``; found by
 a random search of 1,400 parameter sets, docs/designs.md; checked by ``tests/test_designs_sect3.py``): a
-shorter lower link (L = 0.125 m) and a slower upper mode (omega_2 = 7.3 rad/s), the course's motor. Its H2
+shorter lower link (L = 0.125 m) and a slower upper mode (omega_2 = 7.3 rad/s), the former course rig's motor. Its H2
 does not come back within 0.05 rad in 10 s after 6 V. Units as in :class:`PlantParameters`."""
 
 NOMINAL = _active_parameters()

@@ -28,8 +28,14 @@ from ._common import augmented_plant, check_positive, differentiator_controller,
 
 __all__ = ["lq", "lq_gain", "LQ_DEFAULTS"]
 
-LQ_DEFAULTS = {"r": 1.0e-3, "q_e": 0.5, "gamma": 0.1}
-"""The course's documented LQ defaults: r [m^2/V^2], q_e [m/(rad s)], gamma [-]."""
+LQ_DEFAULTS = {"r": 1.0e-2, "q_e": 0.5, "gamma": 0.3}
+"""The course's documented LQ defaults: r [m^2/V^2], q_e [m/(rad s)], gamma [-].
+
+r = 1e-2 is the paper's "large r" (its LQ poles are the plant's stable and mirrored poles, III.4) and
+gamma = 0.3 its "suitable number gamma < 1" for the differentiators; both were found with the course's
+rig by the Sect. III search (``facts/search_sect3.py``, docs/designs.md): with them the LQ holds the
+pendulum but its input runs into the 10 V limit under the 6 V disturbance and it falls (III.5), while
+the H2 of the same r brings it back, slowly (III.6). (Until 2026-12-16: r = 1e-3, gamma = 0.1.)"""
 
 
 def lq_gain(r: float = LQ_DEFAULTS["r"], q_e: float = LQ_DEFAULTS["q_e"], config: str = "double",

@@ -62,8 +62,8 @@ class Tuning:
     bar: HinfWeights = BAR_WEIGHTS
     notch_weights: HinfWeights = NOTCH_WEIGHTS
     notch: tuple = tuple(NOTCH_DEFAULTS.items())
-    lq_r: tuple = (LQ_DEFAULTS["r"], 1e-2, 1e-1)
-    lq_gammas: tuple = (LQ_DEFAULTS["gamma"], 0.15)
+    lq_r: tuple = (LQ_DEFAULTS["r"], 1e-3, 1e-1)
+    lq_gammas: tuple = (LQ_DEFAULTS["gamma"], 0.1, 0.15)
 
     def with_(self, **changes) -> "Tuning":
         """A copy with some settings changed."""

@@ -17,7 +17,7 @@ FORMAT = 1
 ENV = "PENDCON_RIG"
 """Environment variable naming the active profile file."""
 INPUTS = ("voltage", "torque")
-BUNDLED = ("course", "strong_motor", "short_link", "other_lab", "paper_sect3")
+BUNDLED = ("course", "former_course", "strong_motor", "short_link", "other_lab")
 """Profiles shipped with the course (files ``pendcon_course/rigs/NAME.toml``)."""
 _HERE = os.path.dirname(os.path.abspath(__file__))  # the bundled NAME.toml files
 _TOP_KEYS = ("pendcon-rig", "name", "input", "parameters")
