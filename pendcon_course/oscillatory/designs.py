@@ -37,7 +37,7 @@ from .notch import check_notch, notch_generalized_plant, notch_weight
 from .plants import bar_plant
 
 __all__ = ["pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch", "sect5_designs", "BAR_WEIGHTS",
-           "NOTCH_WEIGHTS", "NOTCH_DEFAULTS", "bar_design_plant", "SECT5_NAMES"]
+           "NOTCH_WEIGHTS", "NOTCH_DEFAULTS", "H2_BAR_DEFAULTS", "bar_design_plant", "SECT5_NAMES"]
 
 BAR_WEIGHTS = HinfWeights(k1=36.408, w_N1=1e-5, w_N2=4465.8, w_Z1=48.784, k2=383.99, w_N=0.16165, W_d=104.76)
 """Weights of ``hinf_bar`` (see :class:`~pendcon_course.robust.weights.HinfWeights`): k1 [-], w_N1, w_N2,
@@ -49,6 +49,12 @@ NOTCH_DEFAULTS = {"w_s": 16.9015, "d_N": 0.166, "w_d": 185.2}
 """Notch weight of ``hinf_notch``: w_s [rad/s] (0.976 sqrt(c/m0) = 0.976 x 17.32; the paper: "close to
 the eigenfrequency of the spring-mass system"), d_N [-] (the paper's example 0.3; "relatively small"),
 w_d [V] (peak |W_d(j w_s)| = w_d / d_N = 1116 V); from the same search."""
+H2_BAR_DEFAULTS = {"r": 1.0e-3}
+"""Sect. V's H2 on the bar: r [m^2/V^2] (sigma_w, q_e as Sect. III's H2). The paper does not say which
+large r its Sect. V H2 has; the Sect. V search (spring attachment, weights) was run with 1e-3, the
+course's Sect. III r until 2026-12-16, and it is kept: with it the spring mode's damping is -0.018 and
+the pendulum falls (Fig. 5.2; 1.9 s after a release from z_max); with Sect. III's r = 1e-2 it is -0.005 and the growing
+spring oscillation has not felled it after 12 s (docs/designs.md)."""
 SECT5_NAMES = ("pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch")
 """CONTRACT names of the Sect. V controllers, in the paper's order."""
 
@@ -71,8 +77,9 @@ def pole_placement_bar(lam: float = 0.5, gamma: float = 0.05,
 
 def h2_bar(params: PlantParameters = NOMINAL, **kw) -> Design:
     """H2 (Sect. III, LQ + Kalman filter) designed on the bar plant; keywords as
-    :func:`pendcon_course.designs.h2` (sigma_w, r, q_e, sample_time)."""
-    return _rename(h2(config="bar", params=params, **kw), "h2_bar")
+    :func:`pendcon_course.designs.h2` (sigma_w, r, q_e, sample_time), r defaulting to
+    :data:`H2_BAR_DEFAULTS`."""
+    return _rename(h2(config="bar", params=params, **{**H2_BAR_DEFAULTS, **kw}), "h2_bar")
 
 
 def hinf_bar(weights: HinfWeights = BAR_WEIGHTS, params: PlantParameters = NOMINAL) -> Design:
