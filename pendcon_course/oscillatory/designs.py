@@ -52,7 +52,7 @@ w_d [V] (peak |W_d(j w_s)| = w_d / d_N = 1116 V); from the same search."""
 H2_BAR_DEFAULTS = {"r": 1.0e-3}
 """Sect. V's H2 on the bar: r [m^2/V^2] (sigma_w, q_e as Sect. III's H2). The paper does not say which
 large r its Sect. V H2 has; the Sect. V search (spring attachment, weights) was run with 1e-3, the
-course's Sect. III r until 2026-12-16, and it is kept: with it the spring mode's damping is -0.018 and
+course's Sect. III r until 2026-12-16, and it is kept: with it the spring mode's damping is -0.023 and
 the pendulum falls (Fig. 5.2; 1.9 s after a release from z_max); with Sect. III's r = 1e-2 it is -0.005 and the growing
 spring oscillation has not felled it after 12 s (docs/designs.md)."""
 SECT5_NAMES = ("pole_placement_bar", "h2_bar", "hinf_bar", "hinf_notch")
