@@ -1,9 +1,12 @@
 """A seeded search for a lab rig on which every Sect. III claim (III.1-III.8) holds.
 
-Sect. III of the paper makes eight checkable claims (:mod:`pendcon_course.facts.sect3`). On the course's
-rig III.5 fails (the stable large-r LQ survives 6 V); on the strong-motor variant III.3 (Fig. 3.1) fails;
-on the short-link candidate III.6 (the H2 settles) fails. This module asks, reproducibly from a seed,
-whether *any* rig a lab would build has all eight, and if not, which claims exclude each other.
+Sect. III of the paper makes eight checkable claims (:mod:`pendcon_course.facts.sect3`). On the former
+course rig (profile ``former_course``) III.5 fails (the stable large-r LQ survives 6 V); on the
+strong-motor variant III.3 (Fig. 3.1) fails; on the short-link candidate III.6 (the H2 settles) fails.
+This module asks, reproducibly from a seed, whether *any* rig a lab would build has all eight, and if
+not, which claims exclude each other. Its run ``--seed 1 --bundled former_course`` found the rig the
+course now uses (draw 3; :data:`pendcon_course.parameters.COURSE`, with the LQ settings it found, r =
+1e-2 and gamma = 0.3, as the course's LQ defaults).
 
 What is drawn (:func:`draw_rig`): around a start rig (the course's by default, or any rig profile), each
 of the mechanical parameters m1, l1, J1S, L, m2, l2, J2S, the D1 Coulomb friction r_phi_c and the motor's
@@ -39,7 +42,7 @@ settings (what ``python -m pendcon_course facts --rig FILE`` shows).
 Run (single process; ``--minutes`` bounds a run)::
 
     nice -n 15 python -m pendcon_course.facts.search_sect3 --seed 1 --rigs 400 --minutes 12 \\
-        --json sect3_search.json --out paper_sect3.toml
+        --bundled former_course --json sect3_search.json --out found.toml
 
 Conventions as everywhere in the course: u = K y, y = (delta, phi - pi) [rad], u [V]; phi from the
 hanging position (pi = upright), delta = psi - phi.
@@ -106,7 +109,8 @@ class Sect3Settings:
 
 
 COURSE_SETTINGS = Sect3Settings(LQ_DEFAULTS["r"], LQ_DEFAULTS["gamma"], H2_DEFAULTS["sigma_w"])
-"""The course's own Sect. III settings (r = 1e-3, gamma = 0.1, sigma_w = 3e-8)."""
+"""The course's own Sect. III settings (r = 1e-2, gamma = 0.3, sigma_w = 3e-8; until 2026-12-16 r = 1e-3,
+gamma = 0.1)."""
 
 
 @dataclass
