@@ -35,10 +35,14 @@ TILT = 0.01
 """Initial tilt [rad] of both links for the runs without disturbance."""
 AGGRESSIVE = {"lam": 1.0, "gamma": 0.05}
 """The paper's "reasonable choice" that turns out unstable on the real rig."""
-BOUNDARY = {"lam": 0.7, "gamma": 0.05}
+BOUNDARY = {"lam": 0.8, "gamma": 0.05}
 """A pole-placement setting at the stability boundary of Fig. 3.1 (found by a scan over lambda in
-steps of 0.02 with gamma = 0.05: the linearised loop with the IdHFDyn is unstable from lambda = 0.56
-on, the nonlinear loop stays up to lambda = 0.72 at least; 0.7 saturates u about a third of the time)."""
+steps of 0.02 with gamma = 0.05 on the course's rig: the linearised loop with the IdHFDyn is unstable
+from lambda = 0.68 on (+1.6 1/s; +20.7 1/s at 0.8), the noise-free nonlinear loop from a 0.01 rad tilt
+stays up to lambda = 0.82 with u at its limits in 1.5 % (0.68) to 27 % (0.82) of the samples after 1 s,
+and falls from 0.84 on. 0.8 (19 %) is the setting with u clearly at its limits that also stays up on
+the noisy reference rig (31 % of the samples, data/closed_loop_pole_placement_boundary.csv). On the
+former course rig the setting was 0.7.)"""
 SIGMA_W_GRID = np.logspace(-10, -4, 13)
 """sigma_w values [N^2 m^2 s] of the trade-off scan."""
 

@@ -38,7 +38,7 @@ def _new(nrows, ncols, size):
 
 
 def fig_3_1(path: str | None = None, data_dir: str = DATA_DIR, dpi: int = 80):
-    """Fig. 3.1: the pole placement at the stability boundary (lambda = 0.7, gamma = 0.05)."""
+    """Fig. 3.1: the pole placement at the stability boundary (:data:`BOUNDARY`: lambda = 0.8, gamma = 0.05)."""
     plants = evaluation_plants()
     K = pole_placement(**BOUNDARY).K
     sim = tilted_run(K, plants["extended"], t_final=8.0)

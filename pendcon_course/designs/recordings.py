@@ -11,7 +11,7 @@ file                                     controller (settings)                  
 =======================================  ==========================================  ========
 closed_loop_pole_placement.csv           pole placement lambda = 0.5, gamma = 0.05    6
 closed_loop_pole_placement_aggressive.csv  pole placement lambda = 1, gamma = 0.05    0
-closed_loop_pole_placement_boundary.csv  pole placement lambda = 0.7, gamma = 0.05    0
+closed_loop_pole_placement_boundary.csv  pole placement lambda = 0.8, gamma = 0.05    0
 closed_loop_lq.csv                       LQ at its defaults                           6
 closed_loop_h2.csv                       H2 at its defaults                           6
 closed_loop_strong_motor_lq.csv          LQ, torque-equivalent defaults, STRONG_MOTOR 6
