@@ -203,16 +203,18 @@ L 0.25 m, m2 0.15 kg, l2 0.18 m, J2S 0.00162 kg m^2, r_phi_c 0.010 N m, c_a 0.10
 claims hold on it (the LQ survives 6 V there), 21 on COURSE (docs/designs.md)."""
 
 STRONG_MOTOR = _bundled_parameters("strong_motor")
-"""The strong-motor variant (profile ``strong_motor``): :data:`FORMER_COURSE` with c_a = :data:`STRONG_MOTOR_C_A`.
+"""The strong-motor variant (profile ``strong_motor``): :data:`COURSE` with c_a = :data:`STRONG_MOTOR_C_A`.
 
 Chosen, not measured: the paper gives no motor constant. It is the smallest value on a 0.05 N m/A
-grid (scans recorded in docs/designs.md) at which the paper's sentence "the LQ controller stabilizes
+grid (scan of 2026-12-16, docs/designs.md) at which the paper's sentence "the LQ controller stabilizes
 the pendulum but cannot reject 6 V, it falls; H2 rejects it, slowly" holds for every large-r LQ tried
-(r >= 1e-2 m^2/V^2, q_e 0.2-1, the course's gamma = 0.1): 6 V then is k d = 1.05 N m, more than the
-gravity torque amplitude a1 = 0.96 N m of link 1. On this variant the Fig. 3.1 phenomenon is lost."""
+with the *former* LQ differentiators (r = 1e-2, 1e-1 m^2/V^2 x q_e 0.2, 0.5, 1, gamma = 0.1; at 0.20 five
+of the six survive): 6 V then is k d = 0.75 N m, about the gravity torque amplitude a1 = 0.74 N m of
+link 1. On this variant the Fig. 3.1 phenomenon is lost (none of the 28 linearly unstable settings of
+the scan stays up with u at its limits; 3 do at c_a = 0.15, 5 on the course's 0.12448)."""
 
 STRONG_MOTOR_C_A = STRONG_MOTOR.c_a
-"""Torque constant [N m/A] of the strong-motor variant (3.5 x the former course rig's 0.10)."""
+"""Torque constant [N m/A] of the strong-motor variant (2.0 x the course's 0.12448)."""
 
 SHORT_LINK_CANDIDATE = _bundled_parameters("short_link")
 """A mechanical calibration on which all five Sect. III facts hold at once (profile ``short_link``; found by

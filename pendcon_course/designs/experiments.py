@@ -118,8 +118,9 @@ def stability_boundary(t_final: float = 8.0) -> dict:
                                               else None)}}
 
 
-def disturbance_runs(t_final: float = 8.0) -> dict:
-    """Fig. 3.2 on the model: pole placement (lambda = 0.5), LQ and H2 at their defaults, 6 V."""
+def disturbance_runs(t_final: float = 10.0) -> dict:
+    """Fig. 3.2 on the model: pole placement (lambda = 0.5), LQ and H2 at their defaults, 6 V, 10 s (as
+    ``facts``: the H2 comes back after about 7.4 s)."""
     ext = evaluation_plants()["extended"]
     out = {}
     for name, d in (("pole_placement", pole_placement()), ("lq", lq()), ("h2", h2())):

@@ -7,31 +7,26 @@ the LQ (large r); only the rates differ (differentiators for LQ, a Kalman filter
 stable LQ falls depends on how strong 6 V is against gravity, i.e. on the torque constant
 k = c_a k_i [N m/V], and the paper gives no motor data.
 
-This module compares a weak motor, the former course rig's (:data:`pendcon_course.parameters.FORMER_COURSE`,
-c_a = 0.10 N m/A: 6 V = 0.30 N m; the numbers below were measured there, with the former LQ defaults
-r = 1e-3, gamma = 0.1), with the strong-motor
-variant (:data:`pendcon_course.parameters.STRONG_MOTOR`, c_a = 0.35 N m/A: 6 V = 1.05 N m, more than
-the gravity torque amplitude a1 = 0.96 N m of link 1), with the *same designs in torque terms*
-(:func:`torque_equivalent_r`: r scales with k^2, so the gains in V/rad scale with 1/k and every linear
-fact, poles, margins, Nyquist curve, is identical):
+This module compares the course's motor (c_a = 0.12448 N m/A: 6 V = 0.37 N m against the gravity
+torque amplitude a1 = 0.74 N m of link 1) with the strong-motor variant
+(:data:`pendcon_course.parameters.STRONG_MOTOR`, c_a = 0.25 N m/A: 6 V = 0.75 N m), with the *same
+designs in torque terms* (:func:`torque_equivalent_r`: r scales with k^2, so the gains in V/rad scale
+with 1/k and every linear fact, poles, margins, Nyquist curve, is identical). Measured 2026-12-16 with
+the course's defaults (LQ r = 1e-2, gamma = 0.3; 10 s runs on the nonlinear extended plant):
 
-* weak motor: pole placement (lambda = 0.5) falls, LQ and H2 survive (LQ's peak about 1.4 times
-  H2's); the Fig. 3.1 phenomenon exists (a linearly unstable loop that stays up, u at its limits);
-* strong motor: pole placement falls, the LQ (stable, also with the IdHFDyn) falls, the H2 survives and
-  settles late, as the paper says; but no pole-placement setting on the grid of :func:`fig_3_1_scan`
-  is linearly unstable with the IdHFDyn and stays up with u at its limits: all fall within about a
-  second but a marginal one (+0.09 1/s) that never reaches the limit. What the runs show (lambda = 0.7, gamma = 0.05, from a 0.01 rad tilt): on the weak
-  motor the resonance mode comes in bursts and dies away while the slow swing holds u at a limit,
-  |phi - pi| stays below 0.04 rad in the first 0.25 s and below 0.18 rad after; on the strong motor
-  the pendulum is tilted by 0.54 rad after 0.25 s and falls with u pinned at a limit. (An observation
-  of the model, not a proven mechanism.)
+* course motor: pole placement (lambda = 0.5) falls at 0.70 s; the LQ (stable, also with the IdHFDyn)
+  falls at 3.2 s, its input driven into the 10 V limit by the differentiators' overshoot; the H2
+  survives (peak 0.22 rad) and is back within 0.05 rad after 7.4 s; Fig. 3.1 exists (5 of the 28
+  linearly unstable settings of :func:`fig_3_1_scan` stay up with u at its limits);
+* strong motor: pole placement falls at 0.53 s, the LQ at 0.63 s, the H2 survives (peak 0.42 rad)
+  but is not back within 0.05 rad after 10 s; no setting of the scan shows Fig. 3.1.
 
-So with 6 V and a +-10 V limit both fixed by the paper, "LQ falls" *with these LQ settings* wants a strong
-motor and Fig. 3.1 a weak one. The way out the Sect. III search found (:mod:`pendcon_course.facts.search_sect3`,
-docs/designs.md) is the LQ's own differentiators: with gamma = 0.3 and r = 1e-2 the LQ's overshoot drives
-the input into the 10 V limit on a weak motor and it falls there too. The course's rig
-(:data:`pendcon_course.parameters.COURSE`, c_a = 0.12448 N m/A, 6 V = 0.37 N m against a1 = 0.74 N m) is
-such a rig and the course's LQ defaults are those settings: there Fig. 3.1 and the falling LQ coexist.
+With the former LQ differentiators (gamma = 0.1) the LQ survives 6 V on the course's motor; on the
+strong one it falls for every large r tried (r = 1e-2, 1e-1 x q_e = 0.2, 0.5, 1): "LQ falls" *with
+gentle differentiators* wants a strong motor, and Fig. 3.1 a weak one. On the former course rig
+(profile ``former_course``, c_a = 0.10) no motor had both with gamma = 0.1; the Sect. III search
+(:mod:`pendcon_course.facts.search_sect3`, docs/designs.md) found the way out, the LQ's own gamma, and
+the course's rig and LQ defaults are what it found.
 
 Sign conventions as everywhere: u = K y + d [V], y = (delta, phi - pi) [rad].
 """
@@ -66,8 +61,8 @@ def torque_equivalent_r(r: float, params: PlantParameters, reference: PlantParam
     Examples
     --------
     >>> from pendcon_course.parameters import STRONG_MOTOR
-    >>> torque_equivalent_r(1e-3, STRONG_MOTOR)          # (0.35 / 0.10)^2 * 1e-3
-    0.01225
+    >>> torque_equivalent_r(1e-3, STRONG_MOTOR)          # (0.25 / 0.12448)^2 * 1e-3
+    0.00403348882508
     """
     return float(f"{float(r) * (params.k / reference.k) ** 2:.12g}")   # 12 digits: no 0.0122499999...
 

@@ -41,13 +41,13 @@ __all__ = ["RECORDINGS", "record", "generate", "DATA_DIR", "SAMPLE_TIME"]
 
 RECORDINGS = {
     # name: (design factory, disturbance [V], t_final [s], seed, rig parameters)
-    "pole_placement": (lambda: pole_placement(0.5, 0.05), 6.0, 8.0, 31, NOMINAL),
+    "pole_placement": (lambda: pole_placement(0.5, 0.05), 6.0, 10.0, 31, NOMINAL),
     "pole_placement_aggressive": (lambda: pole_placement(**AGGRESSIVE), 0.0, 8.0, 32, NOMINAL),
     "pole_placement_boundary": (lambda: pole_placement(**BOUNDARY), 0.0, 8.0, 33, NOMINAL),
-    "lq": (lambda: lq(), 6.0, 8.0, 34, NOMINAL),
-    "h2": (lambda: h2(), 6.0, 8.0, 35, NOMINAL),
-    "strong_motor_lq": (lambda: motor_designs(STRONG_MOTOR)["lq"], 6.0, 8.0, 36, STRONG_MOTOR),
-    "strong_motor_h2": (lambda: motor_designs(STRONG_MOTOR)["h2"], 6.0, 8.0, 37, STRONG_MOTOR),
+    "lq": (lambda: lq(), 6.0, 10.0, 34, NOMINAL),
+    "h2": (lambda: h2(), 6.0, 10.0, 35, NOMINAL),
+    "strong_motor_lq": (lambda: motor_designs(STRONG_MOTOR)["lq"], 6.0, 10.0, 36, STRONG_MOTOR),
+    "strong_motor_h2": (lambda: motor_designs(STRONG_MOTOR)["h2"], 6.0, 10.0, 37, STRONG_MOTOR),
 }
 """The Sect. III runs: controller name -> (design factory, d [V], t_final [s], rig seed, the rig's
 nominal parameters before its DEFAULT_DEVIATIONS)."""
