@@ -19,9 +19,10 @@ closed_loop_strong_motor_h2.csv          H2, torque-equivalent defaults, STRONG_
 =======================================  ==========================================  ========
 
 The two ``strong_motor`` logs come from a reference rig built on the strong-motor variant
-(:data:`pendcon_course.parameters.STRONG_MOTOR`, c_a = 0.35 N m/A instead of 0.10) and show the paper's
-"LQ falls, H2 survives" (:mod:`pendcon_course.designs.motor_strength`); simulate them with that
-variant, not with the nominal model.
+(:data:`pendcon_course.parameters.STRONG_MOTOR`, c_a = 0.25 N m/A instead of 0.12448) and show the
+paper's "LQ falls, H2 survives" on a motor strong enough that even gentle differentiators cannot save
+the LQ (:mod:`pendcon_course.designs.motor_strength`); simulate them with that variant, not with the
+nominal model. On the course's own motor the LQ at its defaults falls too (``closed_loop_lq.csv``).
 
 Columns t, u, phi, delta, d; sampling 1 ms; runs stop when |phi - pi| > 1 rad (``fell_at`` in the metadata).
 """
