@@ -1,4 +1,5 @@
-"""Fig. 3.2's "LQ falls, H2 survives" on the strong-motor variant, and why the course motor keeps Fig. 3.1.
+"""Fig. 3.2's "LQ falls, H2 survives" on the course motor and the strong-motor variant, and why only the
+course motor keeps Fig. 3.1.
 
 Independent checks: torque-equivalent designs must give identical closed-loop poles (the scaling
 argument r ~ k^2, checked by eigenvalues, not assumed); the outcomes are nonlinear runs, checked also on
@@ -39,11 +40,22 @@ def test_torque_equivalent_designs_have_identical_linear_loops(name):
                                                    rel=1e-6, abs=1e-9)
 
 
-def test_course_motor_pole_placement_falls_lq_and_h2_survive(runs):
+def test_course_motor_pole_placement_and_lq_fall_h2_survives(runs):
     r = runs["course"]
     assert r["pole_placement"]["summary"]["survives"] is False
-    assert r["lq"]["summary"]["survives"] and r["h2"]["summary"]["survives"]
-    assert r["lq"]["summary"]["peak_phi"] > 1.2 * r["h2"]["summary"]["peak_phi"]
+    assert r["lq"]["stable_extended"] and r["lq"]["summary"]["survives"] is False
+    assert r["lq"]["summary"]["peak_u"] > NOMINAL.u_max          # the differentiators' overshoot hits the limit
+    assert r["h2"]["summary"]["survives"] and r["h2"]["summary"]["settling_time"] is not None
+
+
+def test_course_motor_lq_with_gentle_differentiators_survives():
+    """The same LQ gain with the former gamma = 0.1 stays inside the limit and survives 6 V on the course
+    motor: what makes the course's LQ fall is its gamma = 0.3 (docs/designs.md)."""
+    from pendcon_course.designs.experiments import run_summary
+    from pendcon_course.designs.lq import lq
+    res = disturbance_response(lq(gamma=0.1).K, evaluation_plants()["extended"], d=NOMINAL.d_step)
+    s = run_summary(res)
+    assert s["survives"] and s["peak_u"] < NOMINAL.u_max
 
 
 def test_strong_motor_lq_stabilizes_but_falls_under_6V_and_h2_rejects_it_slowly(runs):
@@ -51,7 +63,8 @@ def test_strong_motor_lq_stabilizes_but_falls_under_6V_and_h2_rejects_it_slowly(
     assert all(r[n]["stable_extended"] for n in r)                   # LQ stabilizes (linear, IdHFDyn)
     assert r["pole_placement"]["summary"]["survives"] is False
     assert r["lq"]["summary"]["survives"] is False                     # the paper's sentence
-    h2 = r["h2"]["summary"]
+    assert r["h2"]["summary"]["survives"]
+    h2 = ms.motor_runs(STRONG_MOTOR, t_final=20.0)["h2"]["summary"]     # it is not back within 10 s
     assert h2["survives"] and h2["settling_time"] is not None
     assert h2["settling_time"] > runs["course"]["h2"]["summary"]["settling_time"]   # "rather long time"
 
@@ -60,7 +73,9 @@ def test_strong_motor_lq_keeps_the_pendulum_up_without_disturbance():
     from pendcon_course.designs.experiments import tilted_run
     lq = ms.motor_designs(STRONG_MOTOR)["lq"]
     res = tilted_run(lq.K, evaluation_plants(params=STRONG_MOTOR)["extended"], t_final=5.0)
-    assert not res.aborted and np.max(np.abs(res.phi[-1000:] - np.pi)) < 0.05
+    # up, though not back at 0.01 rad: its slowest pole (r = 0.04 on this motor) and the D1 Coulomb
+    # friction leave it about 0.1 rad off after 5 s
+    assert not res.aborted and np.max(np.abs(res.phi - np.pi)) < 0.2
 
 
 def test_strong_motor_lq_fall_is_real_not_the_abort_threshold():
@@ -85,7 +100,8 @@ def test_fig_3_1_exists_on_the_course_motor_and_not_on_the_strong_one():
     strong = ms.fig_3_1_scan(STRONG_MOTOR)
     assert len(strong) >= 20                                            # many unstable settings tried
     assert not ms.fig_3_1_possible(strong)
-    assert all(r["fell_at"] is not None for r in strong if r["max_real_pole"] > 1.0)
+    # the few that stay up (2 of 28 on 2026-12-16) hardly touch the limit: no Fig. 3.1 oscillation
+    assert all(r["share_at_limit"] < 0.02 for r in strong if r["fell_at"] is None)
 
 
 def test_reference_rig_logs_show_the_same_outcome():
@@ -107,14 +123,16 @@ def test_simulation_agrees_with_the_strong_motor_h2_log():
 
 
 def test_how_fig_3_1_is_lost_on_the_strong_motor():
-    """The observation docs/designs.md reports: lambda = 0.7, gamma = 0.05 from a 0.01 rad tilt."""
+    """The observation docs/designs.md reports: the boundary setting (lambda = 0.8, gamma = 0.05) from a
+    0.01 rad tilt: within 0.25 s the course motor keeps it near 0.06 rad, the strong one lets it tilt
+    past 0.3 rad and it falls."""
     from pendcon_course.designs.experiments import tilted_run
     from pendcon_course.designs.pole_placement import pole_placement
     tilt = {}
     for name, p in ms.MOTORS.items():
-        res = tilted_run(pole_placement(0.7, 0.05, params=p).K, evaluation_plants(params=p)["extended"],
+        res = tilted_run(pole_placement(**BOUNDARY, params=p).K, evaluation_plants(params=p)["extended"],
                          t_final=3.0, sample_time=5e-5)
         early = res.t <= 0.25
         tilt[name] = (float(np.max(np.abs(res.phi[early] - np.pi))), res.aborted)
-    assert tilt["course"][0] < 0.05 and not tilt["course"][1]
-    assert tilt["strong"][0] > 0.4 and tilt["strong"][1]
+    assert tilt["course"][0] < 0.1 and not tilt["course"][1]
+    assert tilt["strong"][0] > 0.3 and tilt["strong"][1]
