@@ -32,7 +32,9 @@ def test_course_profile_changes_nothing_and_is_the_default():
 
 
 def test_variants_are_the_bundled_profiles():
-    assert parameters.STRONG_MOTOR == COURSE.with_(c_a=0.35)
+    assert parameters.STRONG_MOTOR == COURSE.with_(c_a=0.25)
+    assert parameters.FORMER_COURSE == COURSE.with_(m1=0.60, l1=0.10, J1S=0.0060, L=0.25, m2=0.15, l2=0.18,
+                                                   J2S=0.00162, r_phi_c=0.010, c_a=0.10)
     sl = rigs.bundled("short_link").parameters
     assert parameters.SHORT_LINK_CANDIDATE == sl and sl.L == pytest.approx(0.12502)
     assert rigs.bundled("strong_motor").given == ("c_a",)
@@ -106,7 +108,7 @@ def test_rig_show_lists_every_parameter_with_unit_and_source(tmp_path):
 def test_rig_option_and_variable_move_the_simulation(tmp_path):
     """The same input simulated on the course's rig and on a rig with half the torque constant: the
     early response of a step is (to first order) proportional to the torque, so it halves."""
-    path = _write(tmp_path, 'pendcon-rig = 1\nname = "weak"\n[parameters]\nc_a = 0.05\n')
+    path = _write(tmp_path, f'pendcon-rig = 1\nname = "weak"\n[parameters]\nc_a = {COURSE.c_a / 2!r}\n')
     import numpy as np
     from pendcon_course import dataio
 
@@ -129,7 +131,7 @@ def test_main_in_process_with_another_rig_runs_it_fresh(tmp_path):
     from pendcon_course import dataio
     from pendcon_course.cli import main
 
-    path = _write(tmp_path, 'pendcon-rig = 1\nname = "weak"\n[parameters]\nc_a = 0.05\n')
+    path = _write(tmp_path, f'pendcon-rig = 1\nname = "weak"\n[parameters]\nc_a = {COURSE.c_a / 2!r}\n')
     assert main(["simulate", "data/step_fast.csv", "-o", str(tmp_path / "a.csv"), "--rig", path]) == 0
     assert main(["simulate", "data/step_fast.csv", "-o", str(tmp_path / "b.csv")]) == 0
     assert os.environ.get(rigs.ENV) is None  # the caller's environment is kept
