@@ -65,7 +65,8 @@ def test_unknown_kind_is_refused():
 
 def test_motor_switch_keeps_the_linear_loop_and_changes_the_6V_run():
     ex = DesignExplorer("lq")
-    course = ex.update()
+    assert ex.update().startswith("STABLE") and "FALLS" in ex.status      # the course's LQ (gamma 0.3) falls
+    course = ex.update(gamma=0.1)                   # gentle differentiators: it survives on the course motor
     assert course.startswith("STABLE") and "survives" in course
     poles = np.sort_complex(ex.last["poles_ext"])
     strong = ex.update(motor="strong")

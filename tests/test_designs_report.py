@@ -31,7 +31,8 @@ def test_contribute_adds_the_four_controllers_facts_and_figures(tmp_path):
     for f in ("fig_3_1", "fig_3_2", "fig_3_2_motors", "fig_3_sigma_w"):
         assert os.path.getsize(tmp_path / f"{f}.png") > 10_000
     strength = ctx.summary["sect3"]["motor_strength"]
-    assert strength["course"]["lq"]["survives"] and not strength["strong"]["lq"]["survives"]
+    assert not strength["course"]["lq"]["survives"] and not strength["strong"]["lq"]["survives"]
+    assert strength["course"]["h2"]["survives"] and strength["course"]["lq"]["stable_extended"]
     assert strength["strong"]["h2"]["survives"] and strength["strong"]["lq"]["stable_extended"]
     assert strength["course"]["fig_3_1_scan"]["stay_up_at_limits"] > 0
     assert strength["strong"]["fig_3_1_scan"]["stay_up_at_limits"] == 0
