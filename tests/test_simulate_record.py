@@ -202,7 +202,7 @@ def test_a_controller_sees_the_encoder_offsets(state_feedback_controller):
     assert np.max(np.abs(a.phi - c.phi)) > 1e-4
 
 
-@pytest.mark.parametrize("seed", [3, 8])
+@pytest.mark.parametrize("seed", [1, 8])
 def test_closed_loop_on_a_geared_rig_matches_the_sympy_reference(seed):
     """A pole placement designed for a drawn rig with geared rotors at D1 and D2, offsets and friction
     on both joints, under a 2 V step disturbance (seeds whose loop stays up: a falling run is chaotic
