@@ -1,8 +1,8 @@
 """Calibration's robustness on exercise 09's logs (rigs drawn per student id by
 ``calibration.foreign.draw_rig``, logs synthesized by ``foreign.record_log``; the truth stays here).
 
-Three logs the calibration used to refuse, one per cause, each now calibrated with the truth inside
-its intervals; what is still refused gets one line saying what the records lack; and a sweep of 12
+Logs of the kinds the calibration used to refuse (a spinning elbow, a coarse slow encoder), each now
+calibrated with the truth inside its intervals; what is still refused gets one line saying what the records lack; and a sweep of 12
 ids through exercise 09's own path (the log file, the solution's import map and START) in which every
 log calibrates (nothing is recorded again).
 
@@ -40,11 +40,12 @@ def _inside(cal, truth, names=ex.JUDGED):
     return {n: bool(cal.intervals[n][0] <= truth[n] <= cal.intervals[n][1]) for n in names}
 
 
-# (student id, run, what the log has): each was refused before, with the message in the comment
-ROTATING = [("s3", "grade-import"),   # elbow 12.7 revolutions: "need m1 = -0.04 whichever of masses..."
-            ("s17", "yours"),         # elbow 26 revolutions at 2 ms: "need l1 = -0.10 ..."
-            ("s2", "grade-calibration")]  # 5.8 revolutions: "records do not excite the mechanics"
-COARSE = ("s3", "yours")              # 2048 counts at 5 ms, small swings: "SVD did not converge"
+# (student id, run, what the log has). Chosen by what the log shows on exercise 09's rigs as drawn around
+# the course's rig (the ids the calibration refused before, s3, s17, s2, were drawn around the former one):
+ROTATING = [("s22", "grade-import"),      # elbow 11 revolutions at 2 ms, 2048 counts; linear fit at 0.39x
+            ("s23", "yours"),             # elbow 19 revolutions at 2.5 ms; linear fit at 0.58x
+            ("s25", "grade-calibration")]  # 5.9 revolutions; linear fit at 0.40x
+COARSE = ("s29", "grade-import")      # 2048 counts at 5 ms, 1.8 revolutions; linear fit at 0.51x
 
 
 @pytest.mark.parametrize("sid,run", ROTATING)
