@@ -1,7 +1,7 @@
 """The paper's claims checked on a parameter set (``pendcon_course.facts``, ``facts`` command).
 
-The tables are pinned for the course's rig (through the command line, strict JSON) and for the
-strong-motor variant; a few deciding numbers are checked against independent closed forms (the dB of
+The tables are pinned for the course's rig (through the command line, strict JSON), for the
+strong-motor variant and for the former course rig; a few deciding numbers are checked against independent closed forms (the dB of
 the IdHFDyn from H(j omega), the roll-off of pole placement from the relative degree)."""
 import json
 import math
@@ -13,17 +13,21 @@ from pendcon_course import cli
 from pendcon_course.extension import identified_resonance
 from pendcon_course.facts import CLAIMS, check_all
 from pendcon_course.facts.context import drift
-from pendcon_course.parameters import STRONG_MOTOR
+from pendcon_course.parameters import FORMER_COURSE, STRONG_MOTOR
 from pendcon_course.report import strict_json
 
 COURSE = {"II.1": True, "II.2": False, "II.3": True, "III.1": True, "III.2": True, "III.3": True,
-          "III.4": True, "III.5": False, "III.6": True, "III.7": True, "III.8": True, "IV.1": True,
+          "III.4": True, "III.5": True, "III.6": True, "III.7": True, "III.8": True, "IV.1": True,
           "IV.2": True, "IV.3": True, "IV.4": True, "IV.5": True, "IV.6": True, "IV.7": True,
           "V.1": True, "V.2": True, "V.3": True, "V.4": False, "V.5": True}
 """What holds on the course's rig at its documented defaults (README's departures table)."""
-STRONG = dict(COURSE, **{"III.3": False, "III.5": True, "IV.2": False})
-"""The strong-motor variant: the LQ falls under 6 V (III.5), Fig. 3.1 is lost (III.3), and with the
-course's weights its H-infinity T_i rolls off at -72 dB/decade, not -80 (IV.2)."""
+STRONG = dict(COURSE, **{"III.3": False, "III.6": False, "IV.2": False})
+"""The strong-motor variant (c_a 2x): the LQ falls (III.5) but Fig. 3.1 is lost (III.3), its H2 is not
+back within 10 s (III.6: peak 0.42 rad), and with the course's weights its H-infinity T_i does not roll
+off at -80 dB/decade (IV.2)."""
+FORMER = dict(COURSE, **{"III.6": False})
+"""The former course rig (profile ``former_course``): the LQ pair that falls (III.5) needs r = 1e-1
+there, where the H2 of the same r is not back within 10 s (III.6); the rest as on the course's rig."""
 
 
 def _strict_loads(text):
@@ -83,6 +87,12 @@ def test_pole_placement_rolls_off_with_the_relative_degree(course_json):
 def test_strong_motor_table():
     got = {f.id: f.holds for f in check_all(STRONG_MOTOR)}
     assert got == STRONG
+
+
+@pytest.mark.slow
+def test_former_course_table():
+    got = {f.id: f.holds for f in check_all(FORMER_COURSE)}
+    assert got == FORMER
 
 
 def test_drift_of_a_ramp_and_of_a_friction_cycle():
