@@ -8,7 +8,7 @@ from pendcon_course.parameters import NOMINAL, SHORT_LINK_CANDIDATE, STRONG_MOTO
 
 
 @pytest.mark.parametrize("params, expected", [
-    (NOMINAL, {"F1": True, "F2": True, "F3": True, "F4": False, "F5": True}),
+    (NOMINAL, {"F1": True, "F2": True, "F3": True, "F4": True, "F5": True}),
     (STRONG_MOTOR, {"F1": True, "F2": True, "F3": False, "F4": True, "F5": True}),
     (SHORT_LINK_CANDIDATE, {"F1": True, "F2": True, "F3": True, "F4": True, "F5": True}),
 ], ids=["course", "strong_motor", "short_link_candidate"])

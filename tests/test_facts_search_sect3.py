@@ -11,7 +11,11 @@ from pendcon_course.facts.context import FactsContext
 from pendcon_course.facts.search_sect3 import (BOUNDS, COURSE_SETTINGS, DRAWN, Sect3Context, Sect3Settings,
                                                check_rig, draw_rig, fig_3_1_holds, main, plausible, search)
 from pendcon_course.linearize import pole_zero_structure
-from pendcon_course.parameters import COURSE, STRONG_MOTOR
+from pendcon_course.parameters import COURSE, FORMER_COURSE, STRONG_MOTOR
+
+OLD_STRONG = FORMER_COURSE.with_(c_a=0.35)
+"""The former strong-motor variant (the former course rig's mechanics, c_a 0.35 N m/A): a start on which
+the search's own machinery is pinned (III.3 fails first, the rest holds)."""
 
 III = {c.id: c for c in CLAIMS}
 
@@ -59,7 +63,7 @@ def test_the_settings_reach_the_claims():
 
 
 def test_tiny_search_is_reproducible_and_stops_at_the_first_failed_claim():
-    starts = {"strong_motor": STRONG_MOTOR}
+    starts = {"strong_motor": OLD_STRONG}
     r1 = search(seed=12, rigs=1, starts=starts)
     r2 = search(seed=12, rigs=1, starts=starts)
     assert [r["params"] for r in r1["rigs"]] == [r["params"] for r in r2["rigs"]]
@@ -72,7 +76,7 @@ def test_tiny_search_is_reproducible_and_stops_at_the_first_failed_claim():
 
 
 def test_a_full_check_lists_every_failing_claim():
-    rec = check_rig(STRONG_MOTOR, early_exit=False, rs=(1e-3,), gammas=(0.1,), sigmas=(3e-8,))
+    rec = check_rig(OLD_STRONG, early_exit=False, rs=(1e-3,), gammas=(0.1,), sigmas=(3e-8,))
     assert rec["fails"] == ["III.3"] and set(rec["holds"]) == {c for c in III if c.startswith("III.")} - {"III.3"}
 
 

@@ -36,7 +36,7 @@ def _falls(K, plant, t_final) -> bool:
     return disturbance_response(K, plant, d=plant.params.d_step, t_final=t_final).aborted
 
 
-def sect3_facts(params: PlantParameters, r_base=(1e-2, 1e-1), lq_gammas=(0.1, 0.15),
+def sect3_facts(params: PlantParameters, r_base=(1e-2, 1e-1), lq_gammas=(LQ_DEFAULTS["gamma"], 0.1, 0.15),
                 q_e: float = LQ_DEFAULTS["q_e"], t_final: float = 8.0) -> dict:
     """``{"F1": bool, ..., "F5": bool, "r_base": r or None, "lq_gamma": gamma or None}`` on ``params``:
     F4 and F5 are reported for the first ``r_base`` [m^2/V^2, nominal-motor terms] at which both hold
