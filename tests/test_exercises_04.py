@@ -53,12 +53,23 @@ def test_h2_spec_is_personal():
 
 
 def test_h2_checker_passes_a_good_design_and_names_typical_mistakes():
-    assert check_h2_design(h2(sigma_w=1e-7), "alice")          # peak 0.077 rad, settled at 1.2 s
+    assert check_h2_design(h2(sigma_w=2e-7, r=1e-3), "alice")  # peak 0.053 rad, settled at 1.11 s
     fb = check_h2_design(lq().K, "alice")                      # differentiators: -40 dB/decade
     assert not fb and "rolls off with -40" in str(fb)
-    fb = check_h2_design(h2().K, "alice")                      # the course default: peak 0.18 rad
-    assert not fb and "peak |phi - pi|" in str(fb)
+    fb = check_h2_design(h2().K, "alice")                      # the course default: peak 0.220 rad
+    assert not fb and "peak |phi - pi|" in str(fb) and "intermediate sigma_w" in str(fb)
     fb = check_h2_design(h2(sigma_w=1e-9).K, "alice")          # too slow a filter: falls
-    assert not fb and "falls at t =" in str(fb)
-    fb = check_h2_design(h2(sigma_w=1.0).K, "alice")           # too fast a filter: no roll-off
-    assert not fb and "smaller sigma_w" in str(fb)
+    assert not fb and "falls at t =" in str(fb) and "larger sigma_w" in str(fb)
+    fb = check_h2_design(h2(sigma_w=1e-4).K, "alice")          # too fast a filter: the IdHFDyn
+    assert not fb and "stable on the nominal model only" in str(fb) and "smaller sigma_w" in str(fb)
+    assert "lambda" not in str(fb)                             # H2 hints, not pole placement's
+
+
+def test_the_solution_grid_meets_the_tightest_spec():
+    """The tightest corner of the ranges (peak 0.10 rad, settled within 1.5 s) is reachable:
+    h2(sigma_w=2e-7, r=1e-3) meets it (it is in the solution's grid)."""
+    from pendcon_course.exercises import ex04_h2_to_spec as ex
+    from pendcon_course.exercises.checks import Feedback
+    from pendcon_course.exercises.ex03_design_to_spec import judge
+    tight = {"d": 6.0, "peak_max": ex.PEAK_RANGE[0], "settle_max": ex.SETTLE_RANGE[0]}
+    assert judge(Feedback("tight"), h2(sigma_w=2e-7, r=1e-3).K, tight, hints=ex.H2_HINTS)

@@ -46,16 +46,33 @@ def test_a_corner_in_the_idhfdyn_has_no_controller():
 
 
 def test_strong_rejection_alone_loses_the_allpass():
-    # W_d = 100 rejects the disturbance (peak 0.074 rad) but the loop loses stability near T_A = 4 ms
+    # W_d = 100 rejects the disturbance (peak 0.076 rad) but the loop takes an all-pass of only 3.5 ms
     sid = next(s for s in (f"s{i}" for i in range(200)) if specification(s)["T_A"] >= 0.0039)
     fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(W_d=100.0), sid)
-    assert not fb and "unstable with the all-pass" in str(fb)
+    assert not fb and "unstable with the all-pass" in str(fb) and "lower level k2" in str(fb)
 
 
-def test_strong_rejection_can_cost_too_much_voltage():
-    # for alice (T_A 2.5 ms) the same weights survive the all-pass but command 8.5 V against her 8.0 V
-    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(W_d=100.0), "alice")
-    assert not fb and "peak voltage" in str(fb)
+def test_a_high_effort_weight_can_cost_too_much_voltage():
+    # k2 = 4e4 alone meets every peak angle (0.072 rad) and takes an all-pass of 3.1 ms, but commands
+    # 8.13 V: too much for a student allowed 8.1 V with a short all-pass
+    sid = next(s for s in (f"s{i}" for i in range(400))
+               if specification(s)["peak_u"] <= 8.1 and specification(s)["T_A"] <= 0.0029)
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(k2=4e4), sid)
+    assert not fb and "peak voltage" in str(fb) and "larger W_d" in str(fb)
+
+
+def test_the_hardest_corner_of_the_specification_is_reachable():
+    """peak 0.075 rad, 8.0 V and the 4 ms all-pass, the tightest of every range, are met by low effort
+    and strong rejection (the solution's grid holds these weights)."""
+    from pendcon_course.exercises.ex05_weights import closed_loop_facts
+    from pendcon_course.robust.design import hinf_design
+    corner = {"peak_phi": 0.075, "peak_u": 8.0, "T_A": 0.004, "d": 6.0}
+    f = closed_loop_facts(hinf_design(START_WEIGHTS.with_(w_N=40.0, k2=3e3, W_d=200.0)).K, corner)
+    assert f["stable_extended"] and f["stable_allpass"] and f["survives"]
+    assert f["peak_phi"] <= corner["peak_phi"] and f["peak_u"] <= corner["peak_u"]
+    for sid in ("alice", "bob", "s6"):
+        s = specification(sid)
+        assert s["peak_phi"] >= corner["peak_phi"] and s["peak_u"] >= corner["peak_u"] and s["T_A"] <= corner["T_A"]
 
 
 def test_bad_types_and_values_are_named():

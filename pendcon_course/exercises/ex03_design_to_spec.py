@@ -7,7 +7,18 @@ The grader closes the loop exactly as the course evaluates every controller
 and on the extended plant (with the IdHFDyn), then the nonlinear run of
 :func:`~pendcon_course.evaluation.disturbance_response` (extended plant, friction, the +-10 V limit,
 d = 6 V from t = 0, 1 ms sampling) for :func:`run_time` seconds, with the course's definitions of
-*survives*, *peak* and *settling time*. :func:`judge` is shared with exercise 04.
+*survives*, *peak* and *settling time*. :func:`judge` is shared with exercise 04; the hints it
+gives name the knobs of the method the exercise uses (:data:`POLE_PLACEMENT_HINTS`, or exercise 04's
+H2 hints), each direction measured on the course rig.
+
+A run that does not settle is told why: either the error is still on one side of up-up at the end
+(too slow), or it hunts around up-up (it changes sign within the last second) with an amplitude
+above the 0.05 rad band. The second is the limit cycle that Coulomb friction in the two joints
+keeps up against the integrator (with the Coulomb terms set to zero in the same run it dies out;
+the paper's "permanent oscillations due to Coulomb friction", Sect. V). On the course rig its
+amplitude is 0.043-0.064 rad for the pole-placement settings that survive (lambda 0.85-1.2, gamma
+0.07-0.12); it grows with gamma (slower differentiators) and shrinks with lambda, so only a narrow
+strip of settings just above the IdHFDyn's stability edge settles.
 """
 from __future__ import annotations
 
@@ -19,13 +30,26 @@ from ..parameters import NOMINAL
 from .checks import Feedback, call
 from .variant import rng as variant_rng
 
-__all__ = ["EXERCISE", "spec", "run_time", "as_K", "judge", "check_design"]
+__all__ = ["EXERCISE", "POLE_PLACEMENT_HINTS", "spec", "run_time", "as_K", "judge", "check_design"]
 
 EXERCISE = "ex03_design_to_spec"
 PEAK_RANGE = (0.30, 0.40)
 """[rad] the bound on the peak |phi - pi| a student's spec draws from (uniform, two decimals)."""
 SETTLE_RANGE = (2.5, 4.0)
-"""[s] the bound on the settling time (uniform, one decimal)."""
+"""[s] the bound on the settling time (uniform, one decimal). On the course rig lambda = 1.0,
+gamma = 0.09 (peak 0.219 rad, settled at 1.67 s) and lambda = 0.9, gamma = 0.08 (0.280 rad, 1.88 s)
+meet the tightest corner of both ranges; most settings of the grid 0.7-1.2 x 0.05-0.2 do not."""
+POLE_PLACEMENT_HINTS = {
+    "idhfdyn": "less bandwidth (smaller lambda) or slower differentiators (larger gamma)",
+    "falls": "more bandwidth (larger lambda)",
+    "peak": "react faster to the disturbance (larger lambda, or a smaller gamma where the IdHFDyn "
+            "allow it)",
+    "hunting": "faster differentiators (smaller gamma) damp it, a larger lambda shrinks it; stay "
+               "stable with the IdHFDyn",
+    "slow": "a faster loop (larger lambda)",
+}
+"""What moves each failure of a pole-placement design (lambda, gamma of Sect. III), as measured on
+the course rig."""
 
 
 def spec(student: str | None = None, exercise: str = EXERCISE) -> dict:
@@ -55,8 +79,18 @@ def as_K(fb: Feedback, K):
         return None
 
 
-def judge(fb: Feedback, K, s: dict, plants=None) -> Feedback:
-    """Stability on the nominal and the extended plant, then the 6 V run against ``s``."""
+def _settle_problem(t, err, band: float = ev.SETTLE_BAND, hold: float = 1.0) -> tuple[str, float]:
+    """Why a run does not settle: ``("hunting", amplitude [rad])`` if the error changes sign within
+    the last ``hold`` s (an oscillation about up-up), else ``("slow", |error| at the end [rad])``."""
+    last = np.asarray(err)[np.asarray(t) >= t[-1] - hold]
+    if last.min() < 0.0 < last.max():
+        return "hunting", float(np.max(np.abs(last)))
+    return "slow", float(abs(last[-1]))
+
+
+def judge(fb: Feedback, K, s: dict, plants=None, hints: dict = POLE_PLACEMENT_HINTS) -> Feedback:
+    """Stability on the nominal and the extended plant, then the 6 V run against ``s``; ``hints``
+    names what moves each failure (keys of :data:`POLE_PLACEMENT_HINTS`)."""
     plants = plants or ev.evaluation_plants()
     nominal, extended = plants["nominal"], plants["extended"]
     if not ev.is_stable(K, nominal):
@@ -73,8 +107,7 @@ def judge(fb: Feedback, K, s: dict, plants=None) -> Feedback:
         re = np.max(ev.closed_loop_poles(K, extended).real)
         msg = ("stable on the nominal model only: with the identified high-frequency dynamics (the "
                f"resonance near 2600 rad/s) the linear loop is unstable (Re = {re:.3g} 1/s). Lower the "
-               "controller's gain at high frequency: less bandwidth (smaller lambda) or slower "
-               "differentiators (larger gamma)")
+               f"controller's gain at high frequency: {hints['idhfdyn']}")
         if not run.aborted:
             msg += (". That the nonlinear run stays up is the limit cutting the loop gain (the "
                     "stability boundary of Fig. 3.1): a limit cycle between +-10 V, not a design")
@@ -83,19 +116,28 @@ def judge(fb: Feedback, K, s: dict, plants=None) -> Feedback:
         return fb.fail(f"stable, but the pendulum falls at t = {run.t[-1]:.2f} s under the {s['d']:g} V "
                        f"disturbance (peak |u| = {np.max(np.abs(run.u)):.1f} V against the +-"
                        f"{NOMINAL.u_max:g} V limit): the loop must react faster and harder at low "
-                       "frequency (larger lambda, or more integral action) while staying stable with "
-                       "the IdHFDyn")
+                       f"frequency ({hints['falls']}) while staying stable with the IdHFDyn")
     settle = ev.settling_time(run.t, err)
     ok = True
     if peak > s["peak_max"]:
         ok = False
-        fb.fail(f"peak |phi - pi| = {peak:.3f} rad, the spec allows {s['peak_max']:.2f} rad: react "
-                "faster to the disturbance (more bandwidth)")
-    if settle is None or settle > s["settle_max"]:
+        fb.fail(f"peak |phi - pi| = {peak:.3f} rad, the spec allows {s['peak_max']:.2f} rad: "
+                f"{hints['peak']}")
+    if settle is None:
         ok = False
-        fb.fail(("still outside the 0.05 rad band at the end of the run" if settle is None else
-                 f"settles at {settle:.2f} s") + f", the spec asks for {s['settle_max']:.1f} s: more "
-                "integral action (the integrator pole) or a faster loop")
+        kind, size = _settle_problem(run.t, err)
+        if kind == "hunting":
+            fb.fail(f"it does not settle: in the last second of the run it oscillates about up-up with "
+                    f"|phi - pi| up to {size:.3f} rad, outside the {ev.SETTLE_BAND:g} rad band (a limit "
+                    "cycle that Coulomb friction in the joints keeps up against the integrator): "
+                    f"{hints['hunting']}")
+        else:
+            fb.fail(f"still outside the {ev.SETTLE_BAND:g} rad band at the end of the run (|phi - pi| = "
+                    f"{size:.3f} rad, on one side of up-up), the spec asks for {s['settle_max']:.1f} s: "
+                    f"{hints['slow']}")
+    elif settle > s["settle_max"]:
+        ok = False
+        fb.fail(f"settles at {settle:.2f} s, the spec asks for {s['settle_max']:.1f} s: {hints['slow']}")
     if ok:
         fb.note(f"stable on the nominal and the extended plant; the {s['d']:g} V disturbance: peak "
                 f"{peak:.3f} rad (<= {s['peak_max']:.2f}), settled at {settle:.2f} s "

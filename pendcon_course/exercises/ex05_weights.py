@@ -12,9 +12,18 @@ student's weights and checks the closed-loop facts on the course's evaluation pl
    survives, peak |phi - pi| <= ``peak_phi`` [rad] and peak |u| <= ``peak_u`` [V].
 
 The exercise starts from :data:`START_WEIGHTS`, a slow set (the course's Sect. IV defaults before they
-were retuned to the paper's facts): they meet none of 2 and 3 for any variant (peak 0.126 rad, 9.1 V,
-unstable with T_A = 4 ms), so the student has to move them. (The course's retuned defaults
-``DEFAULT_WEIGHTS`` answer the exercise already; the student is asked to find weights of their own.)
+were retuned to the paper's facts): on the course rig their peak angle, 0.127 rad at 8.77 V, is above
+every variant's bound (0.075-0.10 rad), and they stay stable with the all-pass only up to T_A = 3.56 ms,
+so the student has to move them. (The course's retuned defaults ``DEFAULT_WEIGHTS`` reject the
+disturbance far better, 0.015 rad, but are stable with the all-pass only up to 2.26 ms, the paper's
+point that the all-pass degrades the H-infinity controller; they are refused as an answer.)
+
+What moves what, measured on the course rig (W_d 30-400, k2 1.5e3-4e4, w_N 3-80 rad/s): a larger W_d
+lowers both the peak angle and the peak voltage (the rejection is faster and overshoots less); a
+larger W2 level k2 lowers the peak angle but shortens the all-pass the loop takes (k2 1.2e4 -> 3e3 at
+w_N 40 rad/s and W_d 100: 2.97 -> 4.31 ms); a higher corner w_N lowers the peak voltage. So every
+variant is reachable with a low k2 and a large W_d: ``START_WEIGHTS.with_(w_N=40, k2=3e3, W_d=200)``
+gives 0.050 rad, 6.66 V and is stable with the all-pass up to 4.48 ms.
 """
 from __future__ import annotations
 
@@ -115,10 +124,12 @@ def check_weights_meet_spec(func, student_id: str | None = None) -> Feedback:
                        "smaller k1 (tighter S_o) rejects the disturbance harder")
     if not f["stable_allpass"]:
         return fb.fail(f"unstable with the all-pass (T_A = {spec['T_A'] * 1e3:.1f} ms): the all-pass adds up "
-                       f"to 180 degrees of phase lag above 1/T_A = {1 / spec['T_A']:.0f} rad/s. Shape the "
-                       "control effort with W2 (try its corner w_N) so the loop keeps phase margin there")
+                       f"to 180 degrees of phase lag above 1/T_A = {1 / spec['T_A']:.0f} rad/s. Allow less "
+                       "control effort with W2 (a lower level k2) so the loop keeps phase margin there, and "
+                       "buy the rejection back with W_d")
     if f["peak_u"] > spec["peak_u"]:
-        return fb.fail("the controller commands more than the specified peak voltage: it leans on the 10 V "
-                       "limit; shape W2 (k2, w_N) or give up some disturbance rejection (W_d)")
+        return fb.fail("the controller commands more than the specified peak voltage: it overshoots "
+                       "against the 6 V disturbance; a faster rejection overshoots less: a larger W_d or a "
+                       "higher W2 corner w_N")
     fb.messages.append("all facts of your specification hold")
     return fb
