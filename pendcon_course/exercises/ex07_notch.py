@@ -10,13 +10,21 @@ Sect. V criteria on the student's spring plant (:func:`pendcon_course.oscillator
 * criterion 2 (the spring poles get a small positive damping, 0 < zeta <= 0.3) is required;
 * criterion 3 (the spring's oscillation at maximum deflection almost completely rejected:
   rho = A_spring / A_friction <= 0.2, no fall, no growth) is required;
-* criterion 1 (pendulum poles shifted by at most 25 %) is reported, not required: none of the
-  course's notch design meets it (its poles sit near the spring's frequency and the spring mass moves
+* criterion 1 (pendulum poles shifted by at most 25 %) is reported, not required: the course's own
+  notch design does not meet it (its poles sit near the spring's frequency and the spring mass moves
   them: fact V.4, the README's table of departures), so requiring it would ask for more than the
   course itself shows.
 
 The notch must also sit near the student's spring: |w_s / sqrt(c/m0) - 1| <= :data:`W_S_TOL`
 (the paper: "w_s is close to the eigenfrequency of the spring-mass system").
+
+What the notch's place does, measured on the course rig with d_N = 0.3, w_d = 400 V: the closed-loop
+spring mode stays within 0.3 % of sqrt(c/m0), and its damping grows as w_s moves above it (spring
+10 rad/s: zeta -0.008, 0.0001, 0.0085 for w_s = 0.9, 1.0, 1.1 sqrt(c/m0); 15 rad/s: 0.008, 0.020,
+0.032) while the rejection gets worse (15 rad/s: rho 0.113 at 1.0, 0.185 at 1.1). A notch centred on a
+soft spring (below about 10.7 rad/s) damps it so little that, released at z_max, it swings past its
+end stop (criterion 3 not fulfilled); a few per cent above the mode it passes. The feedback names both
+sides of that trade-off.
 """
 from __future__ import annotations
 
@@ -87,9 +95,16 @@ def check_notch_design(func, student_id: str | None = None) -> Feedback:
         return fb.fail("the pendulum falls after the spring is released")
     if not c["criterion_2"]:
         if c["spring_damping"] <= 0:
-            return fb.fail("the spring mode is not damped (zeta <= 0): the loop pumps energy into the spring. "
-                           "Put the notch's peak on the closed-loop spring mode and give it weight (w_d/d_N)")
+            return fb.fail("the spring mode is not damped (zeta <= 0): the loop pumps energy into the "
+                           f"spring. Its closed-loop frequency is {c['spring_frequency']:.2f} rad/s; on this "
+                           "plant a notch at or below it undamps it, one a few per cent above it damps it")
         return fb.fail("the spring mode is damped more than 'small' (zeta > 0.3)")
+    if c["exceeds_end_stop"]:
+        return fb.fail(f"released at z_max = {p.z_max:g} m the spring swings past its end stop (|z| up "
+                       f"to {c['z_peak']:.4f} m): its mode is damped too little (zeta = "
+                       f"{c['spring_damping']:.4f}). A notch centred on the mode adds almost no damping "
+                       "there; moving w_s a few per cent above the mode damps it more (at some cost in "
+                       "rejection, rho)")
     if c["criterion_3"] != "fulfilled":
         return fb.fail(f"criterion 3 is {c['criterion_3']}: the spring's share of phi is {c['rho']:.2f} of the "
                        "friction oscillation (<= 0.2 needed): raise the notch's weight w_d (its peak is w_d/d_N) "
