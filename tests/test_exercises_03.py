@@ -64,8 +64,12 @@ def test_hunting_is_told_apart_from_slow_convergence():
     no_coulomb = ext.with_(params=replace(ext.params, r_phi_c=0.0, r_psi_c=0.0))
     run = ev.disturbance_response(K, no_coulomb, d=6.0, t_final=5.8)
     assert ev.settling_time(run.t, run.phi - np.pi) is not None
-    t = np.linspace(0.0, 5.0, 501)
-    assert _settle_problem(t, 0.08 * np.exp(-t / 10.0)) == ("slow", pytest.approx(0.08 * np.exp(-0.5)))
+    t = np.linspace(0.0, 5.0, 5001)
+    kind, size = _settle_problem(t, 0.08 * np.exp(-t / 10.0))             # one-sided, converging
+    assert kind == "slow" and size == pytest.approx(0.08 * np.exp(-0.4))
+    ringing = 0.2 * np.exp(-t) * np.sin(2 * np.pi * 3 * t)               # decays by e per second
+    assert _settle_problem(t, ringing)[0] == "slow"
+    assert _settle_problem(t, 0.06 * np.sin(2 * np.pi * 3 * t))[0] == "hunting"
 
 
 def test_design_checker_sign_slow_and_malformed():
@@ -75,7 +79,7 @@ def test_design_checker_sign_slow_and_malformed():
     fb = check_design(lq().K, "alice")                     # the paper's LQ: falls under 6 V (III.5)
     assert not fb and "falls at t =" in str(fb)
     fb = check_design(h2().K, "alice")                     # the course's H2 settles only after 7.4 s
-    assert not fb and "on one side of up-up" in str(fb) and "larger lambda" in str(fb)
+    assert not fb and "still converging" in str(fb) and "larger lambda" in str(fb)
     fb = check_design(np.ones((1, 3)), "alice")
     assert not fb and "K must be a control.StateSpace" in str(fb)
 

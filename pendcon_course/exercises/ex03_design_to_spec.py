@@ -11,9 +11,9 @@ d = 6 V from t = 0, 1 ms sampling) for :func:`run_time` seconds, with the course
 gives name the knobs of the method the exercise uses (:data:`POLE_PLACEMENT_HINTS`, or exercise 04's
 H2 hints), each direction measured on the course rig.
 
-A run that does not settle is told why: either the error is still on one side of up-up at the end
-(too slow), or it hunts around up-up (it changes sign within the last second) with an amplitude
-above the 0.05 rad band. The second is the limit cycle that Coulomb friction in the two joints
+A run that does not settle is told why: either the error is still converging at the end (too slow),
+or it hunts around up-up (it changes sign within the last second and does not decay) with an
+amplitude above the 0.05 rad band. The second is the limit cycle that Coulomb friction in the two joints
 keeps up against the integrator (with the Coulomb terms set to zero in the same run it dies out;
 the paper's "permanent oscillations due to Coulomb friction", Sect. V). On the course rig its
 amplitude is 0.043-0.064 rad for the pole-placement settings that survive (lambda 0.85-1.2, gamma
@@ -79,13 +79,22 @@ def as_K(fb: Feedback, K):
         return None
 
 
-def _settle_problem(t, err, band: float = ev.SETTLE_BAND, hold: float = 1.0) -> tuple[str, float]:
+SUSTAINED = 0.8
+"""An oscillation about up-up counts as sustained (a limit cycle) when its largest |phi - pi| in the
+last second is at least this fraction of the second before (a decaying one is merely slow)."""
+
+
+def _settle_problem(t, err, hold: float = 1.0) -> tuple[str, float]:
     """Why a run does not settle: ``("hunting", amplitude [rad])`` if the error changes sign within
-    the last ``hold`` s (an oscillation about up-up), else ``("slow", |error| at the end [rad])``."""
-    last = np.asarray(err)[np.asarray(t) >= t[-1] - hold]
-    if last.min() < 0.0 < last.max():
-        return "hunting", float(np.max(np.abs(last)))
-    return "slow", float(abs(last[-1]))
+    the last ``hold`` s and does not decay (:data:`SUSTAINED`), else ``("slow", largest |error| in
+    the last ``hold`` s [rad])``."""
+    t, err = np.asarray(t), np.asarray(err)
+    last = err[t >= t[-1] - hold]
+    before = err[(t >= t[-1] - 2 * hold) & (t < t[-1] - hold)]
+    size = float(np.max(np.abs(last)))
+    if last.min() < 0.0 < last.max() and (before.size == 0 or size >= SUSTAINED * np.max(np.abs(before))):
+        return "hunting", size
+    return "slow", size
 
 
 def judge(fb: Feedback, K, s: dict, plants=None, hints: dict = POLE_PLACEMENT_HINTS) -> Feedback:
@@ -132,9 +141,9 @@ def judge(fb: Feedback, K, s: dict, plants=None, hints: dict = POLE_PLACEMENT_HI
                     "cycle that Coulomb friction in the joints keeps up against the integrator): "
                     f"{hints['hunting']}")
         else:
-            fb.fail(f"still outside the {ev.SETTLE_BAND:g} rad band at the end of the run (|phi - pi| = "
-                    f"{size:.3f} rad, on one side of up-up), the spec asks for {s['settle_max']:.1f} s: "
-                    f"{hints['slow']}")
+            fb.fail(f"still outside the {ev.SETTLE_BAND:g} rad band at the end of the run (|phi - pi| "
+                    f"up to {size:.3f} rad in its last second, still converging), the spec asks for "
+                    f"{s['settle_max']:.1f} s: {hints['slow']}")
     elif settle > s["settle_max"]:
         ok = False
         fb.fail(f"settles at {settle:.2f} s, the spec asks for {s['settle_max']:.1f} s: {hints['slow']}")
