@@ -76,41 +76,43 @@ DEVIATION_SPREAD = {"m2": 0.01, "l2": 0.005, "J1S": 0.02, "r_psi_c": 0.10, "r_ps
 course rig's :data:`~pendcon_course.refrig.DEFAULT_DEVIATIONS`)."""
 
 TOLERANCE = {
-    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.2, ("resonance", "k"): 0.08,
-    ("delay", "tau"): 0.5, ("actuator_lag", "T"): 0.2, ("gain", "factor"): 0.02,
-    ("friction", "r_c"): 0.3, ("friction", "r_v"): None,
+    ("resonance", "omega"): 0.02, ("resonance", "damping"): 0.2, ("resonance", "k"): 0.06,
+    ("delay", "tau"): 0.2, ("actuator_lag", "T"): 0.3, ("gain", "factor"): 0.02,
+    ("friction", "r_c"): 0.5, ("friction", "r_v"): None,
 }
 """Relative tolerance per (cause, parameter), derived from what the data determine, estimated by two
-methods over drawn rigs (each rig with its drawn effect, deviations and noise):
+methods over drawn rigs of the course rig (each rig with its drawn effect, deviations and noise):
 
 * the course's own diagnosis on the Sect. II protocol (:func:`tolerance_study` on ``study_ids(6)``:
   6 rigs per input cause, 30 diagnoses, every cause named right);
 * the exercise's own method (the solution notebook: lock-in ratios fitted by E(j omega), friction
-  and gain fitted to the long step) on 6 rigs per cause (ids ``acc<i>``, 30 verdicts, every cause
-  named right).
+  and gain fitted to the long step) on 6 rigs per cause (the first six ids ``acc<i>`` of each cause,
+  30 verdicts, every cause named right).
 
 For each method, with ``rms`` the RMS relative error against the truth (the bias from the rig's
 parameter deviations included) over its n draws and ``sigma95 = rms sqrt(n / chi2_0.05(n))`` the 95 %
 upper confidence bound of the error's spread, the tolerance is ``3 sigma95`` of the worse method,
-rounded up to one significant digit:
+rounded up to one significant digit (both studies re-run when the course rig changed to the Sect. III
+search's rig):
 
 ========================= ===================== ===================== =========
 parameter                 course: rms, 3 sig95  exercise: rms, 3 sig95 tolerance
 ========================= ===================== ===================== =========
-resonance omega           0.00056, 0.0032       0.0020, 0.012          0.02
-resonance damping         0.014, 0.083          0.024, 0.14            0.2
-resonance k               0.0049, 0.028         0.013, 0.076           0.08
-delay tau                 0.081, 0.47           0.0049, 0.028          0.5
-actuator_lag T            0.032, 0.19           0.035, 0.20            0.2
-gain factor               0.0031, 0.018         0.0024, 0.014          0.02
-friction r_c              0.042, 0.24           0.029, 0.17            0.3
-friction r_v              0.77, 4.4             0.36, 2.0              not judged
+resonance omega           0.00017, 0.00098      0.0019, 0.011          0.02
+resonance damping         0.0086, 0.049         0.023, 0.13            0.2
+resonance k               0.010, 0.057          0.0052, 0.030          0.06
+delay tau                 0.023, 0.13           0.0027, 0.015          0.2
+actuator_lag T            0.023, 0.13           0.041, 0.24            0.3
+gain factor               0.0031, 0.018         0.0028, 0.016          0.02
+friction r_c              0.028, 0.16           0.072, 0.41            0.5
+friction r_v              0.39, 2.3             0.56, 3.2              not judged
 ========================= ===================== ===================== =========
 
-``None``: the data do not determine the parameter (the course's diagnosis missed r_v by -76 % and
-+166 % on two of its six rigs), so it is not judged. The course's output-error fit pins a resonance
-down better than the lock-in method, the lock-in method a delay (errors up to 13 % for the course's
-fit of short delays on the Sect. II protocol)."""
+``None``: the data do not determine the parameter (the course's diagnosis missed r_v by up to +84 %,
+the exercise's method by up to +100 %, on six rigs each), so it is not judged. The course's
+output-error fit pins a resonance down better than the lock-in method, the lock-in method a delay
+(largest errors 0.04 % against 0.3 % on omega, 3.5 % against 0.4 % on tau); the exercise's step fit
+of the friction misses r_c by up to 16 %, the course's by up to 6 %."""
 
 MAX_SAMPLES = 400_000
 """Largest record the mystery rig makes (a longer one would only make the grader and the student
