@@ -31,9 +31,12 @@ def test_spec_is_personal_and_in_range():
 def test_a_good_design_passes_for_every_spec():
     """lambda = 1.0, gamma = 0.09 (on the course rig: peak 0.219 rad, settled at 1.67 s) meets the
     tightest corner of the ranges, PEAK_RANGE[0] = 0.30 rad and SETTLE_RANGE[0] = 2.5 s, for any id."""
+    from pendcon_course.exercises.checks import Feedback
+    from pendcon_course.exercises.ex03_design_to_spec import judge
     K = pole_placement(1.0, 0.09).K
     assert check_design(K, "alice") and check_design(pole_placement(1.0, 0.09), "bob")
-    assert PEAK_RANGE[0] >= 0.30 and SETTLE_RANGE[0] >= 2.5
+    tight = {"d": 6.0, "peak_max": PEAK_RANGE[0], "settle_max": SETTLE_RANGE[0]}
+    assert judge(Feedback("tightest corner"), K, tight)
 
 
 @pytest.mark.parametrize("setting,hint", [
