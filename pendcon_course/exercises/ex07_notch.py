@@ -21,10 +21,10 @@ The notch must also sit near the student's spring: |w_s / sqrt(c/m0) - 1| <= :da
 What the notch's place does, measured on the course rig with d_N = 0.3, w_d = 400 V: the closed-loop
 spring mode stays within 0.3 % of sqrt(c/m0), and its damping grows as w_s moves above it (spring
 10 rad/s: zeta -0.008, 0.0001, 0.0085 for w_s = 0.9, 1.0, 1.1 sqrt(c/m0); 15 rad/s: 0.008, 0.020,
-0.032) while the rejection gets worse (15 rad/s: rho 0.113 at 1.0, 0.185 at 1.1). A notch centred on a
-soft spring (below about 10.7 rad/s) damps it so little that, released at z_max, it swings past its
-end stop (criterion 3 not fulfilled); a few per cent above the mode it passes. The feedback names both
-sides of that trade-off.
+0.032) while the rejection gets worse (15 rad/s: rho 0.113 at 1.0, 0.185 at 1.1). A notch centred on
+a soft spring (10.5 rad/s and below; 11 rad/s passes) damps it so little that, released at z_max, it
+swings past its end stop (criterion 3 not fulfilled); a few per cent above the mode it passes. The
+feedback names both sides of that trade-off.
 """
 from __future__ import annotations
 
