@@ -26,7 +26,7 @@ Examples
 --------
 >>> from pendcon_course import rigs
 >>> rigs.bundled("strong_motor").parameters.c_a
-0.35
+0.25
 >>> p = rigs.loads('pendcon-rig = 1\\nname = "x"\\n[parameters]\\nm1 = -1.0\\n', "x.toml")
 Traceback (most recent call last):
 ...
