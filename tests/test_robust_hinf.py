@@ -85,3 +85,17 @@ def test_imaginary_axis_zero_is_a_clear_error():
     P = ct.ss([[0.0]], [[0.0, 1.0]], [[1.0], [0.0]], [[0.0, 1.0], [1.0, 0.0]])
     with pytest.raises(HinfError, match="imaginary axis|detectable|stabilizable"):
         hinfsyn(P, 1, 1)
+
+
+@pytest.mark.parametrize("k1", [4.0, 6.0, 8.0])
+def test_performance_heavy_weights_are_solved_and_gamma_scales_with_one_over_k1(k1):
+    """W1 = w1(s) / k1 scales the performance output exactly; where that channel decides the norm the
+    optimal gamma scales as 1 / k1 (gamma k1 invariant, 337 for the course rig's default weights). A
+    regression: with the stability margin 1e-9 |A| = 1e-5 1/s (W2's pole at 1e4 rad/s) every controller
+    whose W1 quasi-integrator pole sat at -0.99995e-5 1/s was refused, and k1 = 4 and 6 had no solution."""
+    from pendcon_course.robust.design import generalized_plant
+    from pendcon_course.robust.weights import DEFAULT_WEIGHTS
+    r = hinf_synthesis(generalized_plant(DEFAULT_WEIGHTS.with_(k1=k1)), 2, 1)
+    ref = hinf_synthesis(generalized_plant(DEFAULT_WEIGHTS.with_(k1=8.0)), 2, 1)
+    assert r.norm * k1 == pytest.approx(ref.norm * 8.0, rel=0.03)
+    assert r.norm <= r.gamma * (1 + 1e-6)

@@ -207,6 +207,12 @@ def _hinf_synthesis(P, nmeas, ncon, suboptimal, gtol, gamma_max, gamma_init, ver
     history, calls = [], 0
     Pscaled = ct.ss(As, Bs, Cs, Ds0)
 
+    # Stability margin of the closed loop, relative to the fastest open-loop mode: 1e-11 of it, a few
+    # thousand times the eigenvalue solver's rounding (eps |A|) but far below any pole a design places.
+    # (It was 1e-9: with W2's pole at 1e4 rad/s that is 1e-5 1/s, exactly W1's quasi-integrator, which
+    # stays a closed-loop pole; whether a controller passed then hung on the last digits.)
+    stab_tol = 1e-11 * max(1.0, float(np.max(np.abs(np.linalg.eigvals(As)))))
+
     def attempt(g):
         nonlocal calls
         calls += 1
@@ -223,7 +229,7 @@ def _hinf_synthesis(P, nmeas, ncon, suboptimal, gtol, gamma_max, gamma_init, ver
         except ValueError:
             history.append((g, False))
             return None
-        ok = is_stable(Acl, 1e-9 * max(1.0, np.max(np.abs(np.linalg.eigvals(As)))))[0]
+        ok = is_stable(Acl, stab_tol)[0]
         history.append((g, bool(ok)))
         return (Ak, Bk, Ck, Dk) if ok else None
 
