@@ -84,7 +84,7 @@ class PlantParameters:
     offset_delta: float = _p(0.0, "rad", "course rig: 0; encoder zero offset of delta: "
                                          "measured = true + offset")
     # --- how well the rig's model is known (the diagnosis judges against it) ---
-    model_error: float = _p(0.02, "-", "course rig: the course's model leaves 1.6 % (phi) and 2.2 % "
+    model_error: float = _p(0.02, "-", "course rig: the course's model leaves 1.5 % (phi) and 2.1 % "
                                        "(delta) of the response on data/step_long.csv beyond the encoder "
                                        "noise (the reference rig's documented deviations), rounded to 2 %; "
                                        "calibrate writes what its fit leaves (held-out segments, and its "

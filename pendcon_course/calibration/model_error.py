@@ -11,7 +11,7 @@ the larger:
    (0.2 s, each from its own best start), so it barely sees how well slow terms are known;
 2. **what the parameters' uncertainty leaves on a long record** (:func:`uncertainty_model_error`): the
    RMS change of the response of the diagnosis's longest experiment, the course's long step
-   (:data:`PROBE`: a step of 0.1 N m at D1, 2 V on the course's rig, 3 s at 1 ms from rest at
+   (:data:`PROBE`: a step of 0.1 N m at D1 (1.6 V on the course's rig), 3 s at 1 ms from rest at
    down-down), that the calibration's covariance of the base parameters and encoder offsets makes,
    propagated to first order: Var y(t) = s(t)^T C s(t), with the sensitivities s(t) taken as secants
    over one standard deviation of each parameter. On a rig that is exactly the model (the reference
@@ -28,8 +28,8 @@ __all__ = ["PROBE", "held_out_model_error", "uncertainty_model_error"]
 
 PROBE = {"torque": 0.1, "t_step": 0.1, "sample_time": 1e-3, "duration": 3.0}
 """The probe experiment of :func:`uncertainty_model_error`: the Sect. II long step of the course's
-protocol (``pendcon_course.refrig.SECTION_II_PLAN['step_long']``: 2 V x 0.05 N m/V = 0.1 N m at D1
-[N m], stepped at 0.1 s, sampled at 1 ms [s] for 3 s [s]), as a torque so that it means the same on
+protocol (``pendcon_course.refrig.SECTION_II_PLAN['step_long']``: 2 V x 0.05 N m/V = 0.1 N m at D1 on
+the former course rig, 1.6 V on the course's rig now) [N m], stepped at 0.1 s, sampled at 1 ms [s] for 3 s [s]), as a torque so that it means the same on
 any rig."""
 
 

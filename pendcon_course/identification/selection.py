@@ -59,7 +59,7 @@ explain the data alike: they tie whatever their ratio (the simplest is named: jo
 gain, not all the mechanics that contain them)."""
 DEFAULT_TOLERANCE = COURSE.model_error
 """Relative model error [-] the course's rig model is allowed: its profile's ``model_error`` (2 %: the
-course's model leaves 1.6-2.2 % on the long step, its documented parameter deviations of 1-10 %). The
+course's model leaves 1.5-2.1 % on the long step, its documented parameter deviations of 1-10 %). The
 diagnosis takes the rig profile's ``model_error`` (which ``calibrate`` writes: the error the
 calibrated model leaves on held-out records) unless the user gives a tolerance."""
 
