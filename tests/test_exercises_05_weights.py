@@ -40,9 +40,12 @@ def test_a_small_disturbance_weight_misses_the_peak():
     assert not fb and "peak angle is above" in str(fb)
 
 
-def test_a_corner_in_the_idhfdyn_has_no_controller():
-    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(w_N=1000.0), "alice")
-    assert not fb and "no H-infinity controller" in str(fb) and "IdHFDyn" in str(fb)
+def test_a_tiny_performance_level_has_no_controller():
+    """k1 = 1e-3: gamma scales as 1 / k1 where the performance channel decides, past the synthesis's 1e6 bound.
+    (A W2 corner at 1000 rad/s used to be refused too, by a stability-margin artefact of the synthesis:
+    it has a controller, gamma 0.93.)"""
+    fb = check_weights_meet_spec(lambda spec: START_WEIGHTS.with_(k1=1e-3), "alice")
+    assert not fb and "no H-infinity controller" in str(fb) and "k1" in str(fb)
 
 
 def test_strong_rejection_alone_loses_the_allpass():

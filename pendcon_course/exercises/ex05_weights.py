@@ -105,9 +105,9 @@ def check_weights_meet_spec(func, student_id: str | None = None) -> Feedback:
         with quiet():
             K = hinf_design(got).K
     except HinfError as exc:
-        return fb.fail(f"no H-infinity controller for these weights ({exc}). A W2 corner w_N far above "
-                       "the pendulum's bandwidth lets the controller reach the IdHFDyn at 2600 rad/s; a tiny "
-                       "k1 asks |S_o| for more than the unstable plant allows")
+        return fb.fail(f"no H-infinity controller for these weights ({exc}). A tiny k1 asks |S_o| for more "
+                       "than the unstable plant allows (W1's level is 1/k1: gamma grows as 1/k1); a W2 corner "
+                       "w_N far above the loop's bandwidth (1e5 rad/s) leaves the design degenerate")
     f = closed_loop_facts(K, spec)
     fb.messages.append(f"your controller: stable on the extended plant {f['stable_extended']}, with the "
                        f"all-pass T_A = {spec['T_A'] * 1e3:.1f} ms {f['stable_allpass']}; under {spec['d']:g} V: "
