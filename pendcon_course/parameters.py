@@ -200,7 +200,8 @@ FORMER_COURSE = _bundled_parameters("former_course")
 """The course's rig until 2026-12-16 (profile ``former_course``): m1 0.60 kg, l1 0.10 m, J1S 0.0060 kg m^2,
 L 0.25 m, m2 0.15 kg, l2 0.18 m, J2S 0.00162 kg m^2, r_phi_c 0.010 N m, c_a 0.10 N m/A, the rest as
 :data:`COURSE`. The Sect. III search started from it and found :data:`COURSE`; 20 of the paper's 23
-claims hold on it (the LQ survives 6 V there), 21 on COURSE (docs/designs.md)."""
+claims hold on it (its LQ falls under 6 V only with r = 1e-1, where the H2 of the same r is not back
+within 10 s: III.6 fails), 21 on COURSE (docs/designs.md)."""
 
 STRONG_MOTOR = _bundled_parameters("strong_motor")
 """The strong-motor variant (profile ``strong_motor``): :data:`COURSE` with c_a = :data:`STRONG_MOTOR_C_A`.
