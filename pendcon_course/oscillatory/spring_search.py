@@ -192,6 +192,55 @@ REFINED = ("k1", "k2", "w_N", "W_d", "w_N2", "w_Z1")
 """The ``hinf_bar`` weights that :func:`refine_bar` moves (w_N1, the integrator-like pole, is kept)."""
 
 
+def _refine(start, propose, design, check, p, steps, max_friction, log, describe):
+    """The local search :func:`refine_bar` and :func:`refine_notch` share.
+
+    From ``start``, ``propose(state)`` draws a candidate; ``design(candidate)`` is its controller. A
+    candidate is kept when the design exists, its spring damping meets criterion 2, its largest
+    pendulum-pole shift is smaller than the kept one's and (with ``max_friction`` [rad]) its friction
+    limit cycle after a 0.02 rad kick is at most that amplitude. Whenever a kept state's shift is within
+    criterion 1, ``check(state)`` runs the claims in full; the search stops when all of them hold.
+    Returns (state, shift, steps taken, all hold, the last facts checked or None)."""
+    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, friction_amplitude, pendulum_pole_shift, spring_mode
+
+    def score(c):
+        try:
+            K = design(c)
+            return K, pendulum_pole_shift(K, p), spring_mode(K, p).damping
+        except (ValueError, ArithmeticError, RuntimeError):
+            return None, math.inf, -1.0
+
+    state, facts = start, None
+    _, shift, _ = score(state)
+    for i in range(steps):
+        cand = propose(state)
+        K, s, d = score(cand)
+        if not (0 < d <= SMALL_DAMPING and s < shift):
+            continue
+        if max_friction is not None:
+            try:
+                a = friction_amplitude(K, p)
+            except (ValueError, ArithmeticError, RuntimeError):
+                continue
+            if not a <= max_friction:           # nan (it falls) fails too
+                continue
+        state, shift = cand, s
+        if log:
+            log(f"refine step {i}: shift {s:.3f}, spring damping {d:.4f}, {describe(state)}")
+        if s <= MODERATE_SHIFT:
+            facts = check(state)
+            if log:
+                log(f"    {', '.join(f'{f.id} {f.holds}' for f in facts)}: {_brief(facts)}")
+            if all(f.holds for f in facts):
+                return state, shift, i + 1, True, facts
+    return state, shift, steps, False, facts
+
+
+def _scaled(w, rng, step):
+    """``w`` with every weight of :data:`REFINED` multiplied by exp(N(0, ``step``)), 5 digits."""
+    return w.with_(**{k: float(f"{getattr(w, k) * math.exp(rng.normal(0.0, step)):.5g}") for k in REFINED})
+
+
 def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11, steps: int = 400,
                step: float = 0.5, max_friction: float | None = None, log=None) -> dict:
     """A seeded local search on ``hinf_bar``'s weights for criterion 1 (V.3), after :func:`search`.
@@ -209,43 +258,16 @@ def refine_bar(params: PlantParameters | None = None, start=None, seed: int = 11
     from .. import parameters as prm
     from ..facts import check_all
     from ..facts.context import COURSE_TUNING
-    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, friction_amplitude, pendulum_pole_shift, spring_mode
     from .designs import BAR_WEIGHTS, hinf_bar
 
     p = prm.COURSE if params is None else params
     rng = np.random.default_rng(seed)
-
-    def score(w):
-        try:
-            K = hinf_bar(w, params=p).K
-            return pendulum_pole_shift(K, p), spring_mode(K, p).damping
-        except (ValueError, ArithmeticError, RuntimeError):
-            return math.inf, -1.0
-
-    best = BAR_WEIGHTS if start is None else start
-    shift, damping = score(best)
-    facts = None
-    for i in range(steps):
-        cand = best.with_(**{k: float(f"{getattr(best, k) * math.exp(rng.normal(0.0, step)):.5g}")
-                             for k in REFINED})
-        s, d = score(cand)
-        if not (0 < d <= SMALL_DAMPING and s < shift):
-            continue
-        if max_friction is not None:
-            a = friction_amplitude(hinf_bar(cand, params=p).K, p)
-            if not a <= max_friction:           # nan (it falls) fails too
-                continue
-        best, shift = cand, s
-        if log:
-            log(f"refine step {i}: shift {s:.3f}, spring damping {d:.4f}, {best}")
-        if s <= MODERATE_SHIFT:
-            facts = check_all(p, COURSE_TUNING.with_(bar=best), ids=("V.3",))
-            if log:
-                log(f"    V.3 {facts[0].holds}: {_brief(facts)['V.3']}")
-            if facts[0].holds:
-                return {"weights": best.as_dict(), "shift": shift, "steps": i + 1, "holds": True,
-                        "facts": _brief(facts)}
-    return {"weights": best.as_dict(), "shift": shift, "steps": steps, "holds": False,
+    best, shift, n, holds, facts = _refine(
+        BAR_WEIGHTS if start is None else start, lambda w: _scaled(w, rng, step),
+        lambda w: hinf_bar(w, params=p).K,
+        lambda w: check_all(p, COURSE_TUNING.with_(bar=w), ids=("V.3",)),
+        p, steps, max_friction, log, str)
+    return {"weights": best.as_dict(), "shift": shift, "steps": n, "holds": holds,
             "facts": _brief(facts) if facts else None}
 
 
@@ -260,52 +282,26 @@ def refine_notch(params: PlantParameters | None = None, seed: int = 13, steps: i
     from .. import parameters as prm
     from ..facts import check_all
     from ..facts.context import COURSE_TUNING
-    from .criteria import MODERATE_SHIFT, SMALL_DAMPING, friction_amplitude, pendulum_pole_shift, spring_mode
     from .designs import NOTCH_DEFAULTS, NOTCH_WEIGHTS, hinf_notch
 
     p = prm.COURSE if params is None else params
     rng = np.random.default_rng(seed)
     w0 = math.sqrt(p.c / p.m0)
 
-    def design(w, n):
-        return hinf_notch(weights=w, params=p, **n).K
+    def propose(state):
+        w, n = state
+        cw = _scaled(w, rng, step)
+        return cw, {"w_s": float(f"{min(max(n['w_s'] * math.exp(rng.normal(0.0, 0.03)), 0.95 * w0), 1.05 * w0):.5g}"),
+                    "d_N": float(f"{min(n['d_N'] * math.exp(rng.normal(0.0, step)), max_d_N):.4g}"),
+                    "w_d": float(f"{n['w_d'] * math.exp(rng.normal(0.0, step)):.5g}")}
 
-    def score(w, n):
-        try:
-            K = design(w, n)
-            return pendulum_pole_shift(K, p), spring_mode(K, p).damping
-        except (ValueError, ArithmeticError, RuntimeError):
-            return math.inf, -1.0
-
-    w, n = NOTCH_WEIGHTS, dict(NOTCH_DEFAULTS)
-    shift, _ = score(w, n)
-    facts = None
-    for i in range(steps):
-        cw = w.with_(**{k: float(f"{getattr(w, k) * math.exp(rng.normal(0.0, step)):.5g}") for k in REFINED})
-        cn = {"w_s": float(f"{min(max(n['w_s'] * math.exp(rng.normal(0.0, 0.03)), 0.95 * w0), 1.05 * w0):.5g}"),
-              "d_N": float(f"{min(n['d_N'] * math.exp(rng.normal(0.0, step)), max_d_N):.4g}"),
-              "w_d": float(f"{n['w_d'] * math.exp(rng.normal(0.0, step)):.5g}")}
-        sft, d = score(cw, cn)
-        if not (0 < d <= SMALL_DAMPING and sft < shift):
-            continue
-        if max_friction is not None:
-            try:
-                a = friction_amplitude(design(cw, cn), p)
-            except (ValueError, ArithmeticError, RuntimeError):
-                continue
-            if not a <= max_friction:
-                continue
-        w, n, shift = cw, cn, sft
-        if log:
-            log(f"refine step {i}: shift {sft:.3f}, spring damping {d:.4f}, {w}, {n}")
-        if sft <= MODERATE_SHIFT:
-            facts = check_all(p, COURSE_TUNING.with_(notch_weights=w, notch=tuple(n.items())), ids=("V.4", "V.5"))
-            if log:
-                log(f"    V.4 {facts[0].holds}, V.5 {facts[1].holds}: {_brief(facts)}")
-            if all(f.holds for f in facts):
-                return {"weights": w.as_dict(), "notch": n, "shift": shift, "steps": i + 1, "holds": True,
-                        "facts": _brief(facts)}
-    return {"weights": w.as_dict(), "notch": n, "shift": shift, "steps": steps, "holds": False,
+    (w, n), shift, k, holds, facts = _refine(
+        (NOTCH_WEIGHTS, dict(NOTCH_DEFAULTS)), propose,
+        lambda st: hinf_notch(weights=st[0], params=p, **st[1]).K,
+        lambda st: check_all(p, COURSE_TUNING.with_(notch_weights=st[0], notch=tuple(st[1].items())),
+                             ids=("V.4", "V.5")),
+        p, steps, max_friction, log, lambda st: f"{st[0]}, {st[1]}")
+    return {"weights": w.as_dict(), "notch": n, "shift": shift, "steps": k, "holds": holds,
             "facts": _brief(facts) if facts else None}
 
 
