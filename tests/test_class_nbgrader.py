@@ -24,6 +24,19 @@ NOTEBOOKS = {"ex06_dk_history": 2.0, "ex08_record_step": 2.0}      # auto-graded
 MANUAL = {"ex06_dk_history": 2.0}                               # free-text points
 
 
+def _course(tmp_path, assignment):
+    """(course root, its source folder of ``assignment``): an nbgrader course with the course's config."""
+    course = tmp_path / "course"
+    src = course / "source" / assignment
+    src.mkdir(parents=True)
+    (course / "nbgrader_config.py").write_text(
+        "c = get_config()\n"
+        "c.CourseDirectory.course_id = 'pendcon'\n"
+        f"c.CourseDirectory.root = {str(course)!r}\n"
+        "c.ExecutePreprocessor.timeout = 300\n")
+    return course, src
+
+
 def _nbgrader(course, *args, **env_extra):
     bindir = os.path.dirname(sys.executable)
     exe = os.path.join(bindir, "nbgrader")
@@ -40,16 +53,9 @@ def _nbgrader(course, *args, **env_extra):
 
 @pytest.mark.slow
 def test_generate_and_autograde_a_sample_course(tmp_path):
-    course = tmp_path / "course"
-    src = course / "source" / ASSIGNMENT
-    src.mkdir(parents=True)
+    course, src = _course(tmp_path, ASSIGNMENT)
     for nb in NOTEBOOKS:
         shutil.copy(os.path.join(ROOT, "solutions", f"{nb}.ipynb"), src)
-    (course / "nbgrader_config.py").write_text(
-        "c = get_config()\n"
-        "c.CourseDirectory.course_id = 'pendcon'\n"
-        f"c.CourseDirectory.root = {str(course)!r}\n"
-        "c.ExecutePreprocessor.timeout = 300\n")
 
     _nbgrader(course, "generate_assignment", ASSIGNMENT, "--force")
     for nb in NOTEBOOKS:
@@ -128,18 +134,12 @@ def test_autograde_judges_the_detective_under_the_class_secret(tmp_path, monkeyp
         monkeypatch.delenv(var.SECRET_ENV, raising=False)
         return eff
     cheat = next(f"s{i}" for i in range(40) if truth(f"s{i}", False).cause != truth(f"s{i}", True).cause)
-    course, assignment = tmp_path / "course", "ps02"
-    src = course / "source" / assignment
-    src.mkdir(parents=True)
+    assignment = "ps02"
+    course, src = _course(tmp_path, assignment)
     shutil.copy(os.path.join(ROOT, "solutions", "ex02_detective.ipynb"), src)
     monkeypatch.setenv(var.SECRET_ENV, secret)
     det.write_cases(["alice", cheat], src / "detective_cases")
     monkeypatch.delenv(var.SECRET_ENV)
-    (course / "nbgrader_config.py").write_text(
-        "c = get_config()\n"
-        "c.CourseDirectory.course_id = 'pendcon'\n"
-        f"c.CourseDirectory.root = {str(course)!r}\n"
-        "c.ExecutePreprocessor.timeout = 300\n")
     _nbgrader(course, "generate_assignment", assignment, "--force")
     assert (course / "release" / assignment / "detective_cases" / "alice").is_dir()
     public = truth(cheat, False)

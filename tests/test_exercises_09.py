@@ -66,10 +66,15 @@ def _replace(maps, name, new):
     return [new if m.split("=")[0] == name else m for m in maps]
 
 
+def _slipped(maps, name, old, new):
+    """``maps`` with ``old`` replaced by ``new`` in the --map string of ``name``: one student slip."""
+    return _replace(maps, name, next(m for m in maps if m.startswith(f"{name}=")).replace(old, new))
+
+
 def test_import_names_a_flipped_sign():
     sid = _sid_with(lambda f: f["phi"]["sign"] == -1)
     maps = _good_map(sid)
-    wrong = _replace(maps, "phi", next(m for m in maps if m.startswith("phi=")).replace("phi=-", "phi="))
+    wrong = _slipped(maps, "phi", "phi=-", "phi=")
     fb = imp.check_import(wrong, sid)
     assert not fb and "phi has the wrong sign" in str(fb)
 
@@ -77,7 +82,7 @@ def test_import_names_a_flipped_sign():
 def test_import_names_degrees():
     sid = _sid_with(lambda f: f["phi"]["unit"] == "deg")
     maps = _good_map(sid)
-    wrong = _replace(maps, "phi", next(m for m in maps if m.startswith("phi=")).replace("*pi/180", ""))
+    wrong = _slipped(maps, "phi", "*pi/180", "")
     fb = imp.check_import(wrong, sid)
     assert not fb and "phi is in degrees" in str(fb)
 
@@ -99,7 +104,7 @@ def test_import_names_psi_taken_for_delta():
 def test_import_names_milli_newton_metres_and_a_missing_u2():
     sid = _sid_with(lambda f: f["u"]["unit"] == "mN m")
     maps = _good_map(sid)
-    wrong = _replace(maps, "u", next(m for m in maps if m.startswith("u=")).replace("/1000", ""))
+    wrong = _slipped(maps, "u", "/1000", "")
     fb = imp.check_import(wrong, sid)
     assert not fb and "u is 1000 times too large" in str(fb)
     fb = imp.check_import([m for m in maps if not m.startswith("u2=")], sid)
